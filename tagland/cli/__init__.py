@@ -1,0 +1,1 @@
+"""Command-line interface: thin edges that parse flags, call the library, print results."""

@@ -1,0 +1,78 @@
+"""`tagland` entry point: one Typer app; every bad input becomes one line and exit status 2."""
+
+from __future__ import annotations
+
+import importlib
+import sys
+
+import typer
+
+try:  # typer >= 0.20 vendors click as typer._click; older typer uses click itself
+    from typer._click.exceptions import ClickException, NoArgsIsHelpError
+except ImportError:  # pragma: no cover
+    from click.exceptions import ClickException, NoArgsIsHelpError
+
+from tagland import __version__
+from tagland.errors import UserError
+
+# Each module registers its own commands with `register(app)`; heavy imports stay inside the
+# command functions so that `tagland --help` and bad-flag errors are instant.
+COMMAND_MODULES = [
+    "tagland.cli.info",
+]
+
+app = typer.Typer(
+    name="tagland",
+    help="Land a multirotor on a moving platform with a downward camera and AprilTags.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+    rich_markup_mode=None,
+)
+
+
+def _version(value: bool) -> None:
+    if value:
+        typer.echo(f"tagland {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(
+    version: bool = typer.Option(False, "--version", callback=_version, is_eager=True, help="Print the version."),
+) -> None:
+    """Land a multirotor on a moving platform with a downward camera and AprilTags."""
+
+
+for _name in COMMAND_MODULES:
+    importlib.import_module(_name).register(app)
+
+
+def fail(message: str) -> None:
+    """Print `tagland: error: message` on one line to stderr."""
+    print(f"tagland: error: {' '.join(str(message).split())}", file=sys.stderr)
+
+
+def main(argv: list[str] | None = None) -> int:
+    command = typer.main.get_command(app)
+    try:
+        rv = command.main(args=argv, prog_name="tagland", standalone_mode=False)
+    except UserError as exc:
+        fail(str(exc))
+        return 2
+    except NoArgsIsHelpError as exc:
+        print(exc.ctx.get_help() if exc.ctx else "", file=sys.stderr)
+        return 2
+    except ClickException as exc:
+        fail(exc.format_message())
+        return 2
+    except typer.Exit as exc:
+        return exc.exit_code
+    except (typer.Abort, KeyboardInterrupt):
+        fail("interrupted")
+        return 130
+    return rv if isinstance(rv, int) else 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,1 @@
+"""Brain: the pure, synchronous pilot core (matrix law, descent law, landing sequence)."""

@@ -1,0 +1,1 @@
+"""Monte Carlo evaluation: scenario distributions, execution, metrics, reports."""

@@ -1,0 +1,1 @@
+"""Embedded simulator: MuJoCo hexacopter, rover-carried deck, rendered camera, runner."""

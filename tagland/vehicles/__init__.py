@@ -1,0 +1,1 @@
+"""Real vehicles: the pilot flying PX4 over MAVSDK, the autopilot command interface."""

@@ -1,0 +1,1 @@
+"""Eyes: camera model, landing board, AprilTag detector, matrix grid, pose, overlay."""
