@@ -19,9 +19,9 @@ M = TypeVar("M", bound=BaseModel)
 
 
 class StrictModel(BaseModel):
-    """Frozen, unknown keys rejected, values validated on assignment too."""
+    """Frozen, unknown keys rejected, NaN/inf rejected, defaults validated too."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True, allow_inf_nan=False)
 
 
 def _first_error(exc: ValidationError) -> str:
