@@ -1,0 +1,219 @@
+"""The pilot's configuration: the matrix law, the descent law, thrust, the mission, safety.
+
+Two presets (`PRESETS`):
+
+- ``paper``: the law exactly as printed (section 3, eq. 9-11, Figure 8): aim at the tracked tag's
+  centre, linear +-30 deg cell commands, eq. 11's pixel-width thresholds (77 px -> 0.125/0.833 m/s),
+  PX4 LAND (position-holding) once Pw > 100 px, yaw 0.
+- ``tagland``: the closest variant that meets the paper's claim: the same cell law aimed at the
+  board centre, plus a damping term from the target's image motion; the descent law in metres
+  (range from the known tag size), with thresholds that coincide with 77/100 px for the 0.5 m
+  reference tag and the default camera (fx 205.46 px), so it is not fooled when the small tag
+  replaces the large one; the results section's rates; track to touchdown instead of LAND (LAND
+  holds the position where it was sent while the deck keeps going).
+
+Frames: angles are body FRD in world NED (positive pitch = nose up), rates are downward m/s.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Literal
+
+from pydantic import Field, ValidationInfo, field_validator, model_validator
+
+from tagland.config.base import StrictModel, validate
+from tagland.errors import UserError
+
+# Default camera of the project (640x480, HFOV 2.0 rad): fx = 320 / tan(1.0).
+DEFAULT_FOCAL_PX = 320.0 / math.tan(1.0)
+REFERENCE_TAG_M = 0.5  # the board's large tag (black-border edge)
+
+
+class GridLawConfig(StrictModel):
+    """Matrix law (eq. 2-4, 8-10, Figure 4): the cell holding the aim point -> pitch and roll."""
+
+    center_rule: Literal["odd", "between"] = Field(
+        "odd",
+        description="Which cell is the centre: 'odd' = the middle cell, only for odd N (the paper's 11); "
+        "'between' = the centre lies between cells, offsets are i - (N-1)/2 (needed for even N).",
+    )
+    size: int = Field(11, ge=1, le=101, description="N of the N x N matrix (paper: 11).")
+    profile: Literal["linear", "table"] = Field(
+        "linear", description="'linear' = eq. 9-10; 'table' = Figure 4's levels 0, .1, .2, .3, .4, .6."
+    )
+    max_tilt_deg: float = Field(
+        30.0, gt=0.0, lt=90.0, description="Command at the edge cell, degrees (paper: 30 = 0.5 x eq. 8's 60)."
+    )
+    aim: Literal["tag", "board"] = Field(
+        "tag",
+        description="Point whose cell is used: 'tag' = the tracked tag's centre (paper); 'board' = "
+        "Observation.board_center_px, falling back to the tag centre (the board centre is the landing target).",
+    )
+    damping_deg_per_m_s: float = Field(
+        0.0, ge=0.0, le=60.0,
+        description="Deviation: extra tilt per m/s of the target's horizontal motion relative to the "
+        "vehicle (from the aim point's image motion scaled to metres). 0 = the paper (no damping).",
+    )
+    damping_filter_s: float = Field(0.2, ge=0.0, le=5.0, description="Low-pass time constant of that motion, s.")
+    damping_max_deg: float = Field(10.0, ge=0.0, lt=90.0, description="Clamp of the damping term, degrees.")
+    update_period_s: float = Field(0.1, gt=0.0, le=2.0, description="A new command every this many s (paper: 0.1).")
+    yaw: Literal["zero", "hold"] = Field(
+        "zero", description="Yaw setpoint: 'zero' = north, as the paper; 'hold' = the yaw when tracking started."
+    )
+
+    @field_validator("size")
+    @classmethod
+    def _even_needs_rule(cls, n: int, info: ValidationInfo) -> int:
+        if n % 2 == 0 and info.data.get("center_rule") == "odd":
+            raise ValueError(f"even N ({n}) has no centre cell; state a centre rule (center_rule = 'between')")
+        return n
+
+
+class DescentConfig(StrictModel):
+    """Descent law (eq. 11) and the land trigger; Pw = the tracked tag's mean side length in px."""
+
+    law: Literal["pixel", "range"] = Field(
+        "pixel",
+        description="'pixel' = eq. 11 on Pw (paper); 'range' = the same thresholds in metres of height above the "
+        "tag, from the known tag size (h = f*S/Pw) or pose, so a switch to the small tag does not fool it.",
+    )
+    fast_above_px: float = Field(77.0, gt=0.0, description="Eq. 11: descend fast once Pw >= this, px.")
+    final_above_px: float = Field(100.0, gt=0.0, description="Final approach / LAND once Pw > this, px.")
+    slow_rate_m_s: float = Field(0.125, ge=0.0, le=5.0, description="Eq. 11 rate while far, m/s down.")
+    fast_rate_m_s: float = Field(0.833, ge=0.0, le=5.0, description="Eq. 11 rate while near, m/s down.")
+    reference_tag_m: float = Field(
+        REFERENCE_TAG_M, gt=0.0, description="Tag the pixel thresholds are meant for (the large tag), m."
+    )
+    reference_focal_px: float = Field(
+        DEFAULT_FOCAL_PX, gt=0.0, description="Camera the pixel thresholds are meant for (fx), px; also used "
+        "when an observation carries no focal length."
+    )
+    fast_below_m: float | None = Field(
+        None, gt=0.0, description="Range law: fast below this height, m. None = f_ref*S_ref/fast_above_px (1.33 m)."
+    )
+    final_below_m: float | None = Field(
+        None, gt=0.0, description="Range law: final approach below this height, m. None = f_ref*S_ref/final_above_px "
+        "(1.03 m)."
+    )
+    range_source: Literal["size", "pose", "auto"] = Field(
+        "size", description="Height from 'size' (f*S/Pw), 'pose' (tag/board pose z), or 'auto' (pose if present)."
+    )
+    final_action: Literal["land", "track"] = Field(
+        "land",
+        description="When triggered: 'land' = PX4 LAND at the current position (paper); 'track' = keep sending the "
+        "cell law while descending at fast_rate_m_s until touchdown.",
+    )
+
+    @property
+    def fast_height_m(self) -> float:
+        return self.fast_below_m or self.reference_focal_px * self.reference_tag_m / self.fast_above_px
+
+    @property
+    def final_height_m(self) -> float:
+        return self.final_below_m or self.reference_focal_px * self.reference_tag_m / self.final_above_px
+
+
+class ThrustConfig(StrictModel):
+    """Vertical speed -> normalised thrust (attitude mode takes thrust, not a climb rate)."""
+
+    hover_thrust: float = Field(0.5, gt=0.0, lt=1.0, description="Initial hover-thrust estimate (PX4 MPC_THR_HOVER).")
+    hover_min: float = Field(0.2, gt=0.0, lt=1.0, description="Lower bound of the hover estimate.")
+    hover_max: float = Field(0.8, gt=0.0, lt=1.0, description="Upper bound of the hover estimate.")
+    kp_per_m_s: float = Field(
+        0.2, ge=0.0, le=5.0, description="Thrust per m/s of vertical-speed error (PX4: 4 m/s^2 per m/s x 0.5/g)."
+    )
+    ki_per_m: float = Field(
+        0.05, ge=0.0, le=5.0, description="Hover-estimate adaptation per m of integrated speed error (slow)."
+    )
+    min_thrust: float = Field(0.1, ge=0.0, lt=1.0, description="Thrust floor (keeps the rotors spinning).")
+    max_thrust: float = Field(0.9, gt=0.0, le=1.0, description="Thrust ceiling.")
+    climb_rate_m_s: float = Field(1.0, gt=0.0, le=5.0, description="Climb rate back to search altitude, m/s.")
+
+    @model_validator(mode="after")
+    def _ordered(self) -> "ThrustConfig":
+        if not self.min_thrust < self.max_thrust:
+            raise ValueError(f"min_thrust ({self.min_thrust}) must be below max_thrust ({self.max_thrust})")
+        if not self.hover_min <= self.hover_thrust <= self.hover_max:
+            raise ValueError(f"hover_thrust ({self.hover_thrust}) must lie in [hover_min, hover_max]")
+        return self
+
+
+class MissionConfig(StrictModel):
+    """The landing sequence (Figure 8) and its failure handling."""
+
+    takeoff_altitude_m: float = Field(8.0, gt=0.5, le=100.0, description="Take-off / search altitude (paper: 8).")
+    altitude_tolerance_m: float = Field(0.3, gt=0.0, le=5.0, description="'At altitude' within this, m.")
+    takeoff_settle_s: float = Field(
+        3.0, ge=0.0, le=60.0, description="At altitude this long counts as airborne even if the mode is not HOLD."
+    )
+    takeoff_timeout_s: float = Field(60.0, gt=0.0, le=600.0, description="Abort if not at altitude by then, s.")
+    track_hold_s: float = Field(
+        0.3, ge=0.0, le=5.0, description="Target missing this long is tolerated in TRACK (command held), s."
+    )
+    lost_grace_s: float = Field(2.0, ge=0.0, le=60.0, description="LOST: level and hold altitude this long, s.")
+    search_timeout_s: float = Field(120.0, gt=0.0, le=3600.0, description="SEARCH this long without a tag: abort.")
+    abort_action: Literal["hold", "land"] = Field(
+        "hold", description="On abort: 'hold' position (PX4 HOLD) or 'land' where it is. (No RTL setpoint yet.)"
+    )
+    final_lost_grace_s: float = Field(
+        1.0, ge=0.0, le=10.0, description="FINAL: target missing this long keeps the descent going, s."
+    )
+    lost_brake_deg_per_m_s: float = Field(
+        0.0, ge=0.0, le=30.0, description="Tilt against horizontal velocity while LOST/climbing (0 = level)."
+    )
+
+
+class SafetyConfig(StrictModel):
+    """Input hygiene: what counts as a usable observation."""
+
+    max_observation_age_s: float = Field(0.5, gt=0.0, le=10.0, description="Older detections count as none, s.")
+    future_tolerance_s: float = Field(0.05, ge=0.0, le=1.0, description="Capture times this far ahead of t accepted.")
+    accept_tag_ids: tuple[int, ...] | None = Field(None, description="Only these tag ids (None = all the vision gives).")
+
+
+class PilotConfig(StrictModel):
+    name: str = Field("custom", description="Preset this came from.")
+    grid: GridLawConfig = GridLawConfig()
+    descent: DescentConfig = DescentConfig()
+    thrust: ThrustConfig = ThrustConfig()
+    mission: MissionConfig = MissionConfig()
+    safety: SafetyConfig = SafetyConfig()
+
+
+PRESETS: dict[str, PilotConfig] = {
+    "paper": PilotConfig(name="paper"),
+    "tagland": PilotConfig(
+        name="tagland",
+        grid=GridLawConfig(aim="board", damping_deg_per_m_s=6.0, yaw="hold"),
+        descent=DescentConfig(
+            law="range", slow_rate_m_s=0.4, fast_rate_m_s=1.0, range_source="size", final_action="track"
+        ),
+    ),
+}
+
+
+def _merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
+    out = dict(base)
+    for k, v in over.items():
+        out[k] = _merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+    return out
+
+
+def pilot_config(
+    controller: str, profile: str | None = None, overrides: dict[str, Any] | None = None, source: str = "pilot"
+) -> PilotConfig:
+    """The preset `controller` with the matrix-law `profile` and optional nested `overrides` applied.
+
+    Raises UserError naming the preset, the profile or the overridden field.
+    """
+    if controller not in PRESETS:
+        raise UserError(f"controller: unknown pilot preset '{controller}' (choose from {', '.join(PRESETS)})")
+    data = PRESETS[controller].model_dump()
+    if profile is not None:
+        if profile not in ("linear", "table"):
+            raise UserError(f"profile: unknown matrix-law profile '{profile}' (choose from linear, table)")
+        data["grid"]["profile"] = profile
+    if overrides:
+        data = _merge(data, overrides)
+    return validate(PilotConfig, data, source)

@@ -1,0 +1,45 @@
+"""Vertical speed -> normalised thrust, for an autopilot that takes attitude + thrust only.
+
+thrust = (hover + kp * (vz - vz_des)) / (cos(roll) cos(pitch)), clamped to [min, max], with vz the
+measured downward speed (world NED +z, m/s) and vz_des the commanded one. The hover-thrust
+estimate starts at the config's value (like PX4's MPC_THR_HOVER) and adapts slowly: it integrates
+the speed error (too fast down -> more hover thrust), bounded, frozen while the output saturates in
+the direction that would wind it up, and frozen when the measured speed is not finite.
+Tilt compensation uses the commanded attitude (the one the autopilot is asked to reach).
+"""
+
+from __future__ import annotations
+
+import math
+
+from tagland.config.pilot import ThrustConfig
+
+_MAX_DT = 0.2  # longer gaps between steps do not integrate (a paused caller is not an error signal)
+_MIN_COS = 0.5  # tilt compensation capped at 2x (60 deg): never divide by ~0
+
+
+class VerticalSpeedController:
+    def __init__(self, cfg: ThrustConfig) -> None:
+        self.cfg = cfg
+        self.reset()
+
+    def reset(self) -> None:
+        self.hover = self.cfg.hover_thrust
+        self._last_t: float | None = None
+
+    def thrust(self, vz_des: float, vz_meas: float | None, roll: float, pitch: float, t: float) -> float:
+        """Normalised thrust in [min_thrust, max_thrust] for the downward speed `vz_des` (m/s)."""
+        c = self.cfg
+        dt = 0.0 if self._last_t is None else min(max(t - self._last_t, 0.0), _MAX_DT)
+        self._last_t = t
+        vz_des = vz_des if math.isfinite(vz_des) else 0.0
+        known = vz_meas is not None and math.isfinite(vz_meas)
+        err = (max(min(vz_meas, 20.0), -20.0) - vz_des) if known else 0.0  # > 0: sinking too fast
+        tilt = math.cos(roll) * math.cos(pitch) if math.isfinite(roll) and math.isfinite(pitch) else 1.0
+        tilt = max(tilt, _MIN_COS)
+        raw = (self.hover + c.kp_per_m_s * err) / tilt
+        out = min(max(raw, c.min_thrust), c.max_thrust)
+        winding_up = (raw > c.max_thrust and err > 0) or (raw < c.min_thrust and err < 0)
+        if known and not winding_up:
+            self.hover = min(max(self.hover + c.ki_per_m * err * dt, c.hover_min), c.hover_max)
+        return out
