@@ -1,0 +1,255 @@
+"""Any `tagland.vehicles.autopilot.Autopilot` served as a PX4-dialect MAVLink vehicle.
+
+What MAVSDK, QGroundControl and MAVProxy need from a PX4 vehicle, and nothing more:
+HEARTBEAT (MAV_AUTOPILOT_PX4, compid 1, PX4 custom-mode encoding), SYS_STATUS,
+EXTENDED_SYS_STATE, GLOBAL_POSITION_INT, LOCAL_POSITION_NED, ATTITUDE, GPS_RAW_INT,
+HOME_POSITION, AUTOPILOT_VERSION, COMMAND_ACK for COMMAND_LONG/COMMAND_INT (arm/disarm,
+takeoff, land, do_set_mode, message intervals/requests), the parameter protocol (for
+MIS_TAKEOFF_ALT, COM_OF_LOSS_T, COM_OBL_RC_ACT), SET_ATTITUDE_TARGET while offboard, and
+PX4's offboard-loss failsafe: in OFFBOARD, no SET_ATTITUDE_TARGET for COM_OF_LOSS_T seconds
+switches to the COM_OBL_RC_ACT action (Hold by default here: PX4's default "Position" needs
+RC, which a companion-only vehicle does not have, so PX4 falls back to Hold) and says so in a
+STATUSTEXT.
+
+Everything runs in the caller's thread: call `step(t)` every few milliseconds with the
+vehicle time t (seconds; the simulator's clock, equal to wall time when served in real time).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from tagland.sim import px4_modes
+from tagland.sim.mavlink_link import Link, LinkUrl, open_link
+from tagland.sim.mavlink_telemetry import Kinematics, publish_streams, send_autopilot_version, send_home
+from tagland.types import FlightMode
+from tagland.vehicles.autopilot import Autopilot
+
+__all__ = ["Kinematics", "MavlinkServer", "FailsafeEvent"]
+
+# MAVLink constants used here (ids from common.xml), spelled out to keep pymavlink imports lazy.
+CMD_NAV_RETURN_TO_LAUNCH = 20
+CMD_NAV_LAND = 21
+CMD_NAV_TAKEOFF = 22
+CMD_DO_SET_MODE = 176
+CMD_COMPONENT_ARM_DISARM = 400
+CMD_SET_MESSAGE_INTERVAL = 511
+CMD_REQUEST_MESSAGE = 512
+CMD_REQUEST_AUTOPILOT_CAPABILITIES = 520
+RESULT_ACCEPTED, RESULT_TEMP_REJECTED, RESULT_DENIED, RESULT_UNSUPPORTED, RESULT_FAILED = 0, 1, 2, 3, 4
+MSG_IDS = {
+    0: "HEARTBEAT", 1: "SYS_STATUS", 24: "GPS_RAW_INT", 30: "ATTITUDE", 32: "LOCAL_POSITION_NED",
+    33: "GLOBAL_POSITION_INT", 141: "ALTITUDE", 242: "HOME_POSITION", 245: "EXTENDED_SYS_STATE",
+}
+PARAM_REAL32, PARAM_INT32 = 9, 6
+# COM_OBL_RC_ACT values PX4 defines -> what this vehicle can do
+OBL_ACTIONS = {0: FlightMode.HOLD, 4: FlightMode.LAND, 5: FlightMode.HOLD}
+
+
+@dataclass(frozen=True)
+class FailsafeEvent:
+    t: float
+    reason: str
+    action: FlightMode
+
+
+class MavlinkServer:
+    def __init__(
+        self,
+        autopilot: Autopilot,
+        kinematics: Callable[[], Kinematics],
+        mavlink_url: LinkUrl,
+        gcs_url: LinkUrl | None = None,
+        home: tuple[float, float, float] = (47.397742, 8.545594, 488.0),
+        takeoff_altitude_m: float = 2.5,
+        offboard_loss_timeout_s: float = 1.0,
+    ) -> None:
+        self.autopilot = autopilot
+        self.kinematics = kinematics
+        self.home = home  # latitude deg, longitude deg, AMSL m (PX4 SITL's default home)
+        # PX4 parameters the clients read/write. PX4 defaults: MIS_TAKEOFF_ALT 2.5 m, COM_OF_LOSS_T 1 s.
+        self.params: dict[str, tuple[float, int]] = {
+            "MIS_TAKEOFF_ALT": (float(takeoff_altitude_m), PARAM_REAL32),
+            "COM_OF_LOSS_T": (float(offboard_loss_timeout_s), PARAM_REAL32),
+            "COM_OBL_RC_ACT": (0.0, PARAM_INT32),
+        }
+        self.links: list[Link] = [open_link("--mavlink", mavlink_url)]
+        if gcs_url is not None:
+            self.links.append(open_link("--gcs", gcs_url))
+        self.last_target_t: float | None = None
+        self.failsafes: list[FailsafeEvent] = []
+        self.attitude_targets = 0
+        self._pending_text: list[tuple[int, str]] = []
+
+    # ---- the loop ---------------------------------------------------------------------------
+
+    def step(self, t: float) -> None:
+        """Handle everything that arrived, run the offboard-loss check, send what is due."""
+        for link in self.links:
+            for _ in range(200):  # bounded: a flood must not starve the physics
+                msg = link.conn.recv_msg()
+                if msg is None:
+                    break
+                link.last_heard = t
+                self._handle(link, msg, t)
+        self._check_offboard_loss(t)
+        state = self.autopilot.state()
+        kin = self.kinematics()
+        for link in self.links:
+            publish_streams(link, t, state, kin, self.home)
+            for severity, text in self._pending_text:
+                link.mav.statustext_send(severity, text.encode()[:50])
+        self._pending_text.clear()
+
+    def close(self) -> None:
+        for link in self.links:
+            try:
+                link.conn.close()
+            except OSError:
+                pass
+
+    def say(self, text: str, severity: int = 4) -> None:
+        """Queue a STATUSTEXT for every link (severity 4 = MAV_SEVERITY_WARNING)."""
+        self._pending_text.append((severity, text))
+
+    # ---- PX4 offboard-loss failsafe ---------------------------------------------------------
+
+    def _check_offboard_loss(self, t: float) -> None:
+        if self.autopilot.state().mode != FlightMode.OFFBOARD:
+            return
+        timeout = self.params["COM_OF_LOSS_T"][0]
+        if self.last_target_t is not None and t - self.last_target_t <= timeout:
+            return
+        action = OBL_ACTIONS.get(int(self.params["COM_OBL_RC_ACT"][0]), FlightMode.HOLD)
+        (self.autopilot.land if action == FlightMode.LAND else self.autopilot.hold)()
+        reason = f"offboard lost: no setpoint for {timeout:.1f} s"
+        self.failsafes.append(FailsafeEvent(t, reason, action))
+        self.say(f"Failsafe activated: {reason}, {action.value}")
+
+    # ---- incoming messages ------------------------------------------------------------------
+
+    def _handle(self, link: Link, msg, t: float) -> None:
+        kind = msg.get_type()
+        if kind in ("COMMAND_LONG", "COMMAND_INT"):
+            if msg.target_system in (0, 1) and msg.target_component in (0, 1):
+                result = self._command(link, msg, t)
+                link.mav.command_ack_send(msg.command, result, 0, 0, msg.get_srcSystem(), msg.get_srcComponent())
+        elif kind == "SET_ATTITUDE_TARGET":
+            if msg.target_system in (0, 1):
+                self._attitude_target(msg, t)
+        elif kind == "PARAM_REQUEST_READ":
+            name = msg.param_id if msg.param_index < 0 else self._param_name(msg.param_index)
+            if name in self.params:
+                self._send_param(link, name)
+        elif kind == "PARAM_REQUEST_LIST":
+            for name in self.params:
+                self._send_param(link, name)
+        elif kind == "PARAM_SET":
+            if msg.param_id in self.params and math.isfinite(msg.param_value):
+                self.params[msg.param_id] = (float(msg.param_value), self.params[msg.param_id][1])
+            if msg.param_id in self.params:
+                self._send_param(link, msg.param_id)
+        elif kind == "PING" and msg.target_system == 0:
+            link.mav.ping_send(msg.time_usec, msg.seq, msg.get_srcSystem(), msg.get_srcComponent())
+
+    def _attitude_target(self, msg, t: float) -> None:
+        """SET_ATTITUDE_TARGET (quaternion w, x, y, z of body FRD in world NED, thrust 0..1)."""
+        if msg.type_mask & 0x80:  # ATTITUDE_TARGET_TYPEMASK_ATTITUDE_IGNORE: rates only, unsupported
+            return
+        w, x, y, z = msg.q
+        norm = math.sqrt(w * w + x * x + y * y + z * z)
+        if not math.isfinite(norm) or norm < 1e-6 or not math.isfinite(msg.thrust):
+            return
+        w, x, y, z = w / norm, x / norm, y / norm, z / norm
+        roll = math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
+        pitch = math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x))))
+        yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+        thrust = max(0.0, min(1.0, float(msg.thrust)))
+        self.autopilot.set_attitude_target(roll, pitch, yaw, thrust, t)
+        self.last_target_t = t
+        self.attitude_targets += 1
+
+    def _command(self, link: Link, msg, t: float) -> int:
+        cmd = msg.command
+        p = [msg.param1, msg.param2, msg.param3, msg.param4]
+        ap = self.autopilot
+        if cmd == CMD_COMPONENT_ARM_DISARM:
+            if p[0] == 1.0:
+                return RESULT_ACCEPTED if ap.arm() else RESULT_DENIED
+            return RESULT_ACCEPTED if ap.disarm() else RESULT_DENIED
+        if cmd == CMD_NAV_TAKEOFF:
+            # param7 is an AMSL altitude in PX4; NaN means MIS_TAKEOFF_ALT above home (what MAVSDK sends)
+            alt_amsl = msg.param7 if kind_is_long(msg) else msg.z
+            alt = self.params["MIS_TAKEOFF_ALT"][0]
+            if math.isfinite(alt_amsl):
+                alt = float(alt_amsl) - self.home[2]
+            if not ap.state().armed or alt <= 0.0:
+                return RESULT_DENIED
+            return RESULT_ACCEPTED if ap.takeoff(alt) else RESULT_DENIED
+        if cmd == CMD_NAV_LAND:
+            return RESULT_ACCEPTED if ap.state().armed and ap.land() else RESULT_DENIED
+        if cmd == CMD_DO_SET_MODE:
+            if not int(p[0]) & px4_modes.FLAG_CUSTOM_MODE_ENABLED:
+                return RESULT_UNSUPPORTED
+            return self._set_mode(px4_modes.mode_of(int(p[1]), int(p[2])))
+        if cmd == CMD_SET_MESSAGE_INTERVAL:
+            name = MSG_IDS.get(int(p[0]))
+            if name is None:
+                return RESULT_UNSUPPORTED
+            interval_us = p[1]
+            link.rates_hz[name] = (
+                0.0 if interval_us < 0 else (1e6 / interval_us if interval_us > 0 else link.rates_hz.get(name, 1.0))
+            )
+            return RESULT_ACCEPTED
+        if cmd == CMD_REQUEST_MESSAGE:
+            msg_id = int(p[0])
+            if msg_id == 148:
+                send_autopilot_version(link)
+            elif msg_id == 242:
+                send_home(link, t, self.home)
+            elif msg_id in MSG_IDS:
+                link.last_sent.pop(MSG_IDS[msg_id], None)
+            else:
+                return RESULT_UNSUPPORTED
+            return RESULT_ACCEPTED
+        if cmd == CMD_REQUEST_AUTOPILOT_CAPABILITIES:
+            send_autopilot_version(link)
+            return RESULT_ACCEPTED
+        return RESULT_UNSUPPORTED
+
+    def _set_mode(self, mode: FlightMode) -> int:
+        ap = self.autopilot
+        if mode == FlightMode.HOLD:
+            ok = ap.state().armed and ap.hold()
+        elif mode == FlightMode.OFFBOARD:
+            ok = ap.start_offboard()
+        elif mode == FlightMode.LAND:
+            ok = ap.state().armed and ap.land()
+        elif mode == FlightMode.TAKEOFF:
+            ok = ap.state().armed and ap.takeoff(self.params["MIS_TAKEOFF_ALT"][0])
+        else:
+            return RESULT_UNSUPPORTED
+        return RESULT_ACCEPTED if ok else RESULT_DENIED
+
+    # ---- parameters -------------------------------------------------------------------------
+
+    def _param_name(self, index: int) -> str | None:
+        names = list(self.params)
+        return names[index] if 0 <= index < len(names) else None
+
+    def _send_param(self, link: Link, name: str) -> None:
+        value, ptype = self.params[name]
+        names = list(self.params)
+        if ptype == PARAM_INT32:  # MAVLink carries int params bytewise in the float field
+            import struct
+
+            wire = struct.unpack("<f", struct.pack("<i", int(value)))[0]
+        else:
+            wire = value
+        link.mav.param_value_send(name.encode(), wire, ptype, len(names), names.index(name))
+
+
+def kind_is_long(msg) -> bool:
+    return msg.get_type() == "COMMAND_LONG"

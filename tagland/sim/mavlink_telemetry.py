@@ -1,0 +1,98 @@
+"""The vehicle's outgoing MAVLink streams, as PX4 sends them (units and frames per common.xml)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from tagland.sim import px4_modes
+from tagland.sim.mavlink_link import Link
+from tagland.types import FlightMode, VehicleState
+
+EARTH_RADIUS_M = 6378137.0
+LANDED_ON_GROUND, LANDED_IN_AIR, LANDED_TAKEOFF, LANDED_LANDING = 1, 2, 3, 4
+# SYS_STATUS sensor bits PX4 reports for a healthy multirotor with GPS:
+# gyro, accel, mag, baro, GPS, angular rate, attitude, yaw position, z/altitude, xy position, motors
+_SENSORS = 0x1 | 0x2 | 0x4 | 0x8 | 0x20 | 0x400 | 0x800 | 0x1000 | 0x2000 | 0x4000 | 0x8000 | 0x200000
+
+
+@dataclass(frozen=True)
+class Kinematics:
+    """Where the vehicle is: position/velocity in world NED (m, m/s) from home, attitude (rad) of
+    body FRD in world NED, body rates (rad/s)."""
+
+    position_ned: tuple[float, float, float]
+    velocity_ned: tuple[float, float, float]
+    roll: float
+    pitch: float
+    yaw: float
+    rates_frd: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+
+def ned_to_geodetic(home: tuple[float, float, float], n: float, e: float, d: float) -> tuple[float, float, float]:
+    """Flat-earth NED offset from home -> (lat deg, lon deg, AMSL m); exact enough for metres."""
+    lat0, lon0, alt0 = home
+    lat = lat0 + math.degrees(n / EARTH_RADIUS_M)
+    lon = lon0 + math.degrees(e / (EARTH_RADIUS_M * math.cos(math.radians(lat0))))
+    return lat, lon, alt0 - d
+
+
+def landed_state(vs: VehicleState) -> int:
+    if not vs.armed or vs.landed:
+        return LANDED_ON_GROUND
+    if vs.mode == FlightMode.TAKEOFF:
+        return LANDED_TAKEOFF
+    if vs.mode == FlightMode.LAND:
+        return LANDED_LANDING
+    return LANDED_IN_AIR
+
+
+def send_home(link: Link, t: float, home: tuple[float, float, float]) -> None:
+    lat, lon, alt = home
+    link.mav.home_position_send(
+        int(lat * 1e7), int(lon * 1e7), int(alt * 1000), 0.0, 0.0, 0.0, [1.0, 0.0, 0.0, 0.0], 0.0, 0.0, 0.0,
+        int(t * 1e6),
+    )
+
+
+def send_autopilot_version(link: Link) -> None:
+    # capabilities: MAVLINK2 | SET_ATTITUDE_TARGET | COMMAND_INT | PARAM_FLOAT | SET_POSITION_TARGET_LOCAL_NED
+    caps = 0x2000 | 0x40 | 0x8 | 0x2 | 0x80
+    version = (1 << 24) | (15 << 16) | (0 << 8) | 255  # reports "PX4 1.15.0 release" (simulated)
+    link.mav.autopilot_version_send(caps, version, 0, 0, 0, [0] * 8, [0] * 8, [0] * 8, 0, 0, 1)
+
+
+def publish_streams(link: Link, t: float, vs: VehicleState, kin: Kinematics, home: tuple[float, float, float]) -> None:
+    """Send every stream of `link` that is due at vehicle time t."""
+    mav = link.mav
+    boot_ms = int(t * 1000) & 0xFFFFFFFF
+    n, e, d = kin.position_ned
+    vn, ve, vd = kin.velocity_ned
+    if link.due("HEARTBEAT", t):
+        status = 4 if vs.armed else 3  # MAV_STATE_ACTIVE / MAV_STATE_STANDBY
+        mav.heartbeat_send(
+            13, 12, px4_modes.base_mode(vs.mode, vs.armed), px4_modes.encode_custom_mode(vs.mode), status
+        )  # MAV_TYPE_HEXAROTOR, MAV_AUTOPILOT_PX4
+    if link.due("SYS_STATUS", t):
+        mav.sys_status_send(_SENSORS, _SENSORS, _SENSORS, 200, 16200, 1000, 90, 0, 0, 0, 0, 0, 0)
+    if link.due("EXTENDED_SYS_STATE", t):
+        mav.extended_sys_state_send(0, landed_state(vs))
+    if link.due("ATTITUDE", t):
+        p, q, r = kin.rates_frd
+        mav.attitude_send(boot_ms, kin.roll, kin.pitch, kin.yaw, p, q, r)
+    if link.due("LOCAL_POSITION_NED", t):
+        mav.local_position_ned_send(boot_ms, n, e, d, vn, ve, vd)
+    lat, lon, alt = ned_to_geodetic(home, n, e, d)
+    if link.due("GLOBAL_POSITION_INT", t):
+        hdg = int(math.degrees(kin.yaw) % 360.0 * 100)
+        mav.global_position_int_send(
+            boot_ms, int(lat * 1e7), int(lon * 1e7), int(alt * 1000), int(-d * 1000),
+            int(vn * 100), int(ve * 100), int(vd * 100), hdg,
+        )
+    if link.due("GPS_RAW_INT", t):
+        speed = int(math.hypot(vn, ve) * 100)
+        mav.gps_raw_int_send(int(t * 1e6), 3, int(lat * 1e7), int(lon * 1e7), int(alt * 1000), 70, 100, speed, 65535, 14)
+    if link.due("ALTITUDE", t):
+        mav.altitude_send(int(t * 1e6), alt, alt, -d, -d, -d, float("nan"))
+    if link.due("HOME_POSITION", t):
+        send_home(link, t, home)
