@@ -19,6 +19,7 @@ from tagland.errors import UserError
 # command functions so that `tagland --help` and bad-flag errors are instant.
 COMMAND_MODULES = [
     "tagland.cli.info",
+    "tagland.cli.batch",
 ]
 
 app = typer.Typer(

@@ -1,0 +1,210 @@
+"""OUT/trials.csv: one row per finished trial, appended and flushed as each one completes.
+
+The file is the batch's only state. On open the store reads the trial ids already present (a
+rerun skips them), cuts a half-written last line left by a kill, and refuses an OUT that holds a
+different batch (OUT/batch.json keeps the plan's fingerprint) or that another batch is writing
+(an flock on OUT/.lock). A trial id is never written twice.
+"""
+
+from __future__ import annotations
+
+import csv
+import fcntl
+import io
+import json
+import math
+import os
+from pathlib import Path
+from typing import Any
+
+from tagland import __version__
+from tagland.errors import UserError
+from tagland.experiments.plan import Plan, Trial
+
+TRIALS_CSV = "trials.csv"
+BATCH_JSON = "batch.json"
+
+# Summary fields of `tagland.sim.runner.simulate` that get their own column (the whole summary is
+# kept as JSON in the `summary` column too, so nothing the simulator reports is lost).
+RESULT_COLUMNS = [
+    "outcome",
+    "landed_on_deck",
+    "touchdown_offset_m",
+    "time_to_land_s",
+    "flight_time_s",
+    "max_tilt_deg",
+    "sim_time_s",
+    "wall_time_s",
+    "real_time_factor",
+]
+ERROR_OUTCOME = "error"  # the trial function raised: a bug, recorded (and counted a failure), not retried
+
+
+def columns_for(plan: Plan) -> list[str]:
+    return ["trial_id", "arm", "index", "seed", *plan.varied_keys, *RESULT_COLUMNS, "error", "summary"]
+
+
+def _jsonable(value: Any) -> Any:
+    """numpy scalars/arrays and tuples -> plain JSON values; NaN/inf -> None."""
+    if hasattr(value, "tolist"):
+        value = value.tolist()
+    if isinstance(value, dict):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, (str, int, float, bool)) or value is None:
+        return value
+    return str(value)
+
+
+def make_row(trial: Trial, summary: dict[str, Any] | None, error: str | None, plan: Plan) -> dict[str, Any]:
+    summary = _jsonable(summary or {})
+    row: dict[str, Any] = {"trial_id": trial.trial_id, "arm": trial.arm, "index": trial.index, "seed": trial.scenario["seed"]}
+    for key in plan.varied_keys:
+        row[key] = trial.scenario.get(key, _default(key))
+    for key in RESULT_COLUMNS:
+        row[key] = summary.get(key)
+    if error is not None:
+        row["outcome"] = ERROR_OUTCOME
+    row["error"] = error
+    row["summary"] = json.dumps(summary, sort_keys=True)
+    return row
+
+
+def _default(key: str) -> Any:
+    from tagland.config.scenario import ScenarioConfig
+
+    return ScenarioConfig.model_fields[key].default
+
+
+def _cell(value: Any) -> str:
+    if value is None:
+        return ""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return repr(value)
+    return str(value)
+
+
+def parse_cell(text: str) -> Any:
+    """CSV text back to a value: '' -> None, true/false -> bool, numbers -> int/float, else the text."""
+    if text == "":
+        return None
+    if text in ("true", "false"):
+        return text == "true"
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return text
+
+
+class TrialStore:
+    """Append-only trial log of one batch directory. Use as a context manager (holds the lock)."""
+
+    def __init__(self, out_dir: str | Path, plan: Plan):
+        self.out = Path(out_dir)
+        self.plan = plan
+        self.columns = columns_for(plan)
+        self.done: set[str] = set()
+        self._file: io.TextIOWrapper | None = None
+        self._lock: io.TextIOWrapper | None = None
+
+    # --- lifecycle ---
+    def __enter__(self) -> "TrialStore":
+        try:
+            self.out.mkdir(parents=True, exist_ok=True)
+        except (FileExistsError, NotADirectoryError):
+            raise UserError(f"{self.out}: exists and is not a directory") from None
+        except OSError as exc:
+            raise UserError(f"{self.out}: cannot create ({exc.strerror})") from None
+        self._lock = open(self.out / ".lock", "w")
+        try:
+            fcntl.flock(self._lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            self._lock.close()
+            raise UserError(f"{self.out}: another tagland batch is writing to this directory") from None
+        self._check_batch_json()
+        path = self.out / TRIALS_CSV
+        if path.exists():
+            self._repair_tail(path)
+            self.done = {r["trial_id"] for r in read_rows(self.out)}
+        new = not path.exists() or path.stat().st_size == 0
+        self._file = open(path, "a", newline="", encoding="utf-8")
+        self._writer = csv.DictWriter(self._file, fieldnames=self.columns)
+        if new:
+            self._writer.writeheader()
+            self._flush()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self._file is not None:
+            self._file.close()
+        if self._lock is not None:
+            self._lock.close()  # releases the flock
+
+    # --- writing ---
+    def append(self, row: dict[str, Any]) -> bool:
+        """Write one finished trial now (flushed to the OS and fsynced); False if its id is already there."""
+        if row["trial_id"] in self.done:
+            return False
+        self._writer.writerow({c: _cell(row.get(c)) for c in self.columns})
+        self._flush()
+        self.done.add(row["trial_id"])
+        return True
+
+    def _flush(self) -> None:
+        self._file.flush()
+        os.fsync(self._file.fileno())
+
+    # --- the batch's identity ---
+    def _check_batch_json(self) -> None:
+        path = self.out / BATCH_JSON
+        mine = {"fingerprint": self.plan.fingerprint(), "columns": self.columns}
+        if path.exists():
+            try:
+                theirs = json.loads(path.read_text(encoding="utf-8"))
+            except (OSError, ValueError):
+                raise UserError(f"{path}: unreadable; not a tagland batch directory?") from None
+            if theirs.get("fingerprint") != mine["fingerprint"] or theirs.get("columns") != mine["columns"]:
+                raise UserError(
+                    f"{self.out}: holds a different batch (scenario, --vary, --compare or --seed differ); "
+                    "use a new --out, or the same flags to resume"
+                )
+            return
+        if (self.out / TRIALS_CSV).exists():
+            raise UserError(f"{self.out}: has {TRIALS_CSV} but no {BATCH_JSON}; not a tagland batch directory")
+        doc = {**mine, "definition": self.plan.definition(), "tagland_version": __version__}
+        tmp = path.with_suffix(".json.tmp")
+        tmp.write_text(json.dumps(_jsonable(doc), indent=2, sort_keys=True) + "\n", encoding="utf-8")
+        tmp.replace(path)
+
+    @staticmethod
+    def _repair_tail(path: Path) -> None:
+        """A kill during a write can leave a last line without its newline: cut it (it is re-run)."""
+        with open(path, "rb+") as f:
+            data = f.read()
+            if data and not data.endswith(b"\n"):
+                f.truncate(data.rfind(b"\n") + 1)
+
+
+def read_rows(out_dir: str | Path) -> list[dict[str, Any]]:
+    """The finished trials of a batch directory, typed, first occurrence of each id only."""
+    path = Path(out_dir) / TRIALS_CSV
+    if not path.exists():
+        return []
+    rows, seen = [], set()
+    with open(path, newline="", encoding="utf-8") as f:
+        for raw in csv.DictReader(f):
+            if raw.get("trial_id") in seen or None in raw.values():
+                continue  # duplicate id, or a short (cut) line
+            seen.add(raw["trial_id"])
+            row = {k: (v if k in ("trial_id", "arm", "summary", "error") else parse_cell(v)) for k, v in raw.items()}
+            row["summary"] = json.loads(row["summary"]) if row.get("summary") else {}
+            row["error"] = row["error"] or None
+            rows.append(row)
+    return rows
