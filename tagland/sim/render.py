@@ -1,0 +1,196 @@
+"""Planar camera renderer: the ground and the board are planes, so each is one exact homography.
+
+Frames: world NED (ground at down = 0), camera OpenCV (x right, y down, z out), pixels OpenCV
+convention; `R_world_from_camera` maps camera-frame vectors to NED. For a nadir camera with yaw 0
+the camera x (image right) is east, camera y (image down) is south and camera z is down.
+Deck frame as `tagland.vision.board`: x forward (the deck's yaw), y right, z down.
+
+Each frame is two inverse warps (`cv2.warpPerspective` with WARP_INVERSE_MAP): a tileable ground
+texture over the whole frame (BORDER_WRAP, so the ground is endless), then the board texture into
+the board's bounding box only (BORDER_TRANSPARENT). Both textures are precomputed as mip levels
+(factor 2, INTER_AREA) and the level is picked from the image's pixels per metre at the plane, so
+the board neither aliases at 8 m nor blurs at 0.3 m (board level: 2 texels per pixel). Lens distortion is not rendered (pinhole).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from tagland.vision.board import Board
+from tagland.vision.camera import CameraModel
+from tagland.vision.tag_images import board_texture
+
+SKY_GREY = 180  # what rays that miss the ground show
+GROUND_TILE_PX = 1024
+GROUND_PX_PER_M = 25.0  # 0.04 m per texel: a 41 m tile; ~1 texel per image pixel at 8 m
+BOARD_TOP_PX_PER_M = 1600.0  # drawn at this resolution, then downsampled into the mip levels
+BOARD_MAX_LEVEL_PX_PER_M = 800.0  # sharp at 0.25 m (fx / 0.25 = 822 px/m)
+BOARD_MIN_LEVEL_PX_PER_M = 10.0
+# Board level: >= 2 texels per image pixel. Sampling a level just at the image's rate (1 texel per
+# pixel) blurs the tag by the level's box filter plus the bilinear warp (~1.5 px): the 0.5 m tag
+# was then found in 40 % of frames at 10 m (10 px) instead of 92 % (measured, 40 random frames).
+BOARD_SUPERSAMPLE = 2.0
+
+
+def ground_texture(seed: int, size: int = GROUND_TILE_PX, px_per_m: float = GROUND_PX_PER_M) -> np.ndarray:
+    """A seeded, tileable, grass/tarmac-like grey texture with no sharp straight edges (no false tags).
+
+    Band-limited 1/f noise (features from ~0.15 m to ~10 m) built in the Fourier domain, so it is
+    periodic and tiles seamlessly; low contrast (grey 60..160).
+    """
+    rng = np.random.default_rng(seed)
+    f = np.fft.fftfreq(size, d=1.0 / px_per_m)  # cycles per metre
+    fr = np.sqrt(f[:, None] ** 2 + f[None, :] ** 2)
+    fr[0, 0] = 1.0
+    amp = (1.0 / fr) * np.exp(-((fr / 5.0) ** 2)) * (fr > 0.1)  # cut above ~5 cycles/m (0.2 m)
+    spec = (rng.standard_normal((size, size)) + 1j * rng.standard_normal((size, size))) * amp
+    n = np.real(np.fft.ifft2(spec))
+    n = (n - n.mean()) / (n.std() + 1e-12)
+    grain = np.real(np.fft.ifft2(np.fft.fft2(rng.standard_normal((size, size))) * np.exp(-((fr / 8.0) ** 2))))
+    grain = grain / (grain.std() + 1e-12)
+    g = 110.0 + 22.0 * n + 6.0 * grain
+    return np.clip(g, 60, 160).astype(np.uint8)
+
+
+def _mips(top: np.ndarray, top_ppm: float, max_ppm: float, min_ppm: float) -> list[tuple[float, np.ndarray]]:
+    """[(px_per_m, texture)] from the largest level <= max_ppm down to min_ppm, factor 2 each."""
+    import cv2
+
+    levels = []
+    img, ppm = top, top_ppm
+    while ppm > max_ppm * 1.0001:
+        img = cv2.resize(img, (max(1, img.shape[1] // 2), max(1, img.shape[0] // 2)), interpolation=cv2.INTER_AREA)
+        ppm /= 2.0
+    while True:
+        levels.append((ppm, img))
+        if ppm / 2.0 < min_ppm or min(img.shape) < 4:
+            break
+        img = cv2.resize(img, (max(1, img.shape[1] // 2), max(1, img.shape[0] // 2)), interpolation=cv2.INTER_AREA)
+        ppm /= 2.0
+    return levels
+
+
+def _pick(levels: list[tuple[float, np.ndarray]], needed_ppm: float) -> tuple[float, np.ndarray]:
+    """The smallest level still at least as fine as the image samples it (levels big -> small)."""
+    best = levels[0]
+    for ppm, img in levels:
+        if ppm >= needed_ppm:
+            best = (ppm, img)
+    return best
+
+
+def yaw_matrix(yaw: float) -> np.ndarray:
+    c, s = np.cos(yaw), np.sin(yaw)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+class PlanarRenderer:
+    """Grey images of the ground and the board, seen by `camera` (pinhole; distortion ignored)."""
+
+    def __init__(self, camera: CameraModel, board: Board, ground_seed: int = 0) -> None:
+        self.camera = camera
+        self.board = board
+        self._Kinv = np.linalg.inv(camera.K)
+        g = ground_texture(ground_seed)
+        self._ground = _mips(g, GROUND_PX_PER_M, GROUND_PX_PER_M, 1.0)
+        top = board_texture(board, BOARD_TOP_PX_PER_M)
+        self._board = _mips(top, BOARD_TOP_PX_PER_M, BOARD_MAX_LEVEL_PX_PER_M, BOARD_MIN_LEVEL_PX_PER_M)
+        self._tile_m = GROUND_TILE_PX / GROUND_PX_PER_M
+        W, H = camera.width, camera.height
+        self._img_corners = np.array([[-0.5, -0.5, 1], [W - 0.5, -0.5, 1], [W - 0.5, H - 0.5, 1], [-0.5, H - 0.5, 1]]).T
+
+    # -- homographies (image pixel -> texture pixel), all rays d = R_wc K^-1 p in NED -------------
+
+    @staticmethod
+    def _plane_map(delta: np.ndarray) -> np.ndarray:
+        """Ray d (NED) from a camera at `delta` relative to a point on a horizontal plane ->
+        homogeneous (north, east, 1) of the hit point relative to that point."""
+        return np.array([[-delta[2], 0.0, delta[0]], [0.0, -delta[2], delta[1]], [0.0, 0.0, 1.0]])
+
+    def render(self, cam_position_ned, R_world_from_camera, deck_pose, *, rng=None, noise_std: float = 0.0,
+               blur_px: float = 0.0, exposure: float = 1.0) -> np.ndarray:
+        """Grey uint8 (H, W) frame. deck_pose = (north, east, down_of_deck_top, yaw_rad)."""
+        import cv2
+
+        W, H = self.camera.width, self.camera.height
+        C = np.asarray(cam_position_ned, dtype=np.float64).reshape(3)
+        R = np.asarray(R_world_from_camera, dtype=np.float64).reshape(3, 3)
+        RK = R @ self._Kinv  # pixel -> NED ray
+        flags = cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP
+        dz_corners = RK[2] @ self._img_corners  # ray "down" component at the image corners
+        if C[2] >= 0.0 or np.all(dz_corners <= 1e-9):
+            img = np.full((H, W), SKY_GREY, np.uint8)  # camera at/below ground or looking up
+            sky = None
+        else:
+            # ground, world z = 0; camera centre reduced modulo the tile so numbers stay small
+            depth = -C[2] / max(R[2, 2], 0.2)
+            ppm, tex = _pick(self._ground, self.camera.fx / depth)
+            tile = tex.shape[0] / ppm
+            delta = np.array([C[0] % tile, C[1] % tile, C[2]])
+            S = np.array([[0.0, ppm, 0.0], [ppm, 0.0, 0.0], [0.0, 0.0, 1.0]])  # (n, e) -> (u = e, v = n)
+            Hg = S @ self._plane_map(delta) @ RK
+            img = cv2.warpPerspective(tex, Hg, (W, H), flags=flags, borderMode=cv2.BORDER_WRAP)
+            sky = None if np.all(dz_corners > 1e-9) else self._sky_mask(RK)
+        self._draw_board(img, C, R, RK, deck_pose, flags)
+        if sky is not None:
+            img[sky] = SKY_GREY
+        return _imperfections(img, rng, noise_std, blur_px, exposure)
+
+    def _draw_board(self, img, C, R, RK, deck_pose, flags) -> None:
+        import cv2
+
+        n, e, d, yaw = (float(v) for v in deck_pose)
+        delta = C - np.array([n, e, d])
+        if delta[2] >= -1e-6:
+            return  # camera at or below the deck top: it cannot see the board's face
+        Rz = yaw_matrix(yaw)
+        corners_cam = (R.T @ (Rz @ self.board.outline_board().T + np.array([[n], [e], [d]]) - C[:, None])).T
+        W, H = self.camera.width, self.camera.height
+        if np.all(corners_cam[:, 2] > 1e-3):
+            px = self.camera.K @ corners_cam.T
+            px = (px[:2] / px[2]).T
+            x0, y0 = np.floor(px.min(axis=0)).astype(int) - 1
+            x1, y1 = np.ceil(px.max(axis=0)).astype(int) + 2
+            x0, y0, x1, y1 = max(x0, 0), max(y0, 0), min(x1, W), min(y1, H)
+            if x0 >= x1 or y0 >= y1:
+                return
+            zmin = float(corners_cam[:, 2].min())
+        else:
+            x0, y0, x1, y1 = 0, 0, W, H
+            zmin = 0.05
+        ppm, tex = _pick(self._board, BOARD_SUPERSAMPLE * self.camera.fx / max(zmin, 1e-3))
+        b = self.board
+        T = np.array([[0.0, ppm, b.width_m / 2 * ppm - 0.5], [-ppm, 0.0, b.length_m / 2 * ppm - 0.5], [0, 0, 1.0]])
+        shift = np.array([[1.0, 0.0, x0], [0.0, 1.0, y0], [0.0, 0.0, 1.0]])
+        Hb = T @ Rz.T @ self._plane_map(delta) @ RK @ shift  # roi pixel -> board texture pixel
+        roi = np.ascontiguousarray(img[y0:y1, x0:x1])
+        cv2.warpPerspective(tex, Hb, (x1 - x0, y1 - y0), dst=roi, flags=flags, borderMode=cv2.BORDER_TRANSPARENT)
+        img[y0:y1, x0:x1] = roi
+
+    def _sky_mask(self, RK: np.ndarray) -> np.ndarray:
+        W, H = self.camera.width, self.camera.height
+        xs, ys = np.meshgrid(np.arange(W, dtype=np.float64), np.arange(H, dtype=np.float64))
+        return RK[2, 0] * xs + RK[2, 1] * ys + RK[2, 2] <= 1e-9
+
+
+def _imperfections(img: np.ndarray, rng, noise_std: float, blur_px: float, exposure: float) -> np.ndarray:
+    """Exposure gain, defocus-like box blur of `blur_px` px, Gaussian noise (grey levels std)."""
+    import cv2
+
+    if exposure != 1.0:
+        img = cv2.convertScaleAbs(img, alpha=float(exposure))
+    k = int(round(blur_px))
+    if k >= 2:
+        img = cv2.blur(img, (k, k))
+    if noise_std > 0.0:
+        rng = rng if rng is not None else np.random.default_rng(0)
+        noise = rng.standard_normal(img.shape, dtype=np.float32) * np.float32(noise_std)
+        img = np.clip(img.astype(np.float32) + noise, 0, 255).astype(np.uint8)
+    return img
+
+
+def nadir_rotation(yaw: float = 0.0) -> np.ndarray:
+    """R_world_from_camera of a nadir camera whose image top points along heading `yaw` (NED)."""
+    # yaw 0: camera x = east, camera y = south, camera z = down
+    base = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    return yaw_matrix(yaw) @ base

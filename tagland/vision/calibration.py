@@ -1,0 +1,86 @@
+"""Load a camera calibration file into a CameraModel.
+
+Accepted formats (recognised by content, not by file name):
+- OpenCV `cv2.FileStorage` YAML or JSON as written by OpenCV's calibration tools:
+  `camera_matrix` and `distortion_coefficients` as opencv-matrix nodes, `image_width`, `image_height`;
+- ROS `camera_info` YAML (`camera_calibration` / `camera_info_manager`): `image_width`,
+  `image_height`, `camera_matrix: {rows, cols, data}`, `distortion_coefficients: {rows, cols, data}`.
+Any problem becomes one UserError line naming the file and the problem.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from tagland.errors import UserError
+from tagland.vision.camera import CameraModel
+
+
+def _numbers(node, name: str, where: str) -> np.ndarray:
+    data = node.getNode("data")
+    if data.empty() or not data.isSeq():
+        raise UserError(f"{where}: '{name}' has no 'data' list")
+    vals = []
+    for i in range(data.size()):
+        item = data.at(i)
+        if not item.isReal() and not item.isInt():
+            raise UserError(f"{where}: '{name}' data item {i} is not a number")
+        vals.append(item.real())
+    arr = np.array(vals, dtype=np.float64)
+    if not np.all(np.isfinite(arr)):
+        raise UserError(f"{where}: '{name}' has a non-finite value")
+    return arr
+
+
+def _integer(fs, name: str, where: str) -> int:
+    node = fs.getNode(name)
+    if node.empty():
+        raise UserError(f"{where}: no {name}")
+    if not (node.isInt() or node.isReal()) or node.real() != int(node.real()) or node.real() < 1:
+        raise UserError(f"{where}: {name} must be a positive integer")
+    return int(node.real())
+
+
+def load_calibration(path: str | Path) -> CameraModel:
+    """Read an OpenCV FileStorage (YAML/JSON) or ROS camera_info YAML calibration file."""
+    import cv2
+
+    p = Path(path)
+    where = str(p)
+    if not p.exists():
+        raise UserError(f"{where}: no such file")
+    if p.is_dir():
+        raise UserError(f"{where}: is a directory, not a calibration file")
+    try:
+        fs = cv2.FileStorage(where, cv2.FILE_STORAGE_READ)
+        opened = fs.isOpened()
+    except (cv2.error, SystemError):  # cv2's parser raises SystemError on some malformed files
+        opened = False
+    if not opened:
+        raise UserError(f"{where}: not an OpenCV YAML/JSON or ROS camera_info file")
+    try:
+        km = fs.getNode("camera_matrix")
+        if km.empty():
+            raise UserError(f"{where}: no camera_matrix")
+        K = _numbers(km, "camera_matrix", where)
+        if K.size != 9:
+            raise UserError(f"{where}: camera_matrix must have 9 values, has {K.size}")
+        K = K.reshape(3, 3)
+        if K[0, 0] <= 0 or K[1, 1] <= 0 or K[2, 2] != 1.0 or np.any(K[2, :2] != 0) or K[1, 0] != 0:
+            raise UserError(f"{where}: camera_matrix is not a pinhole intrinsic matrix (fx, fy > 0, last row 0 0 1)")
+        dn = fs.getNode("distortion_coefficients")
+        dist = np.zeros(0) if dn.empty() else _numbers(dn, "distortion_coefficients", where)
+        if dist.size not in (0, 4, 5, 8, 12, 14):
+            raise UserError(f"{where}: distortion_coefficients must have 4, 5, 8, 12 or 14 values, has {dist.size}")
+        model = fs.getNode("distortion_model")
+        if not model.empty() and model.isString() and model.string() not in ("plumb_bob", "rational_polynomial"):
+            raise UserError(f"{where}: distortion_model '{model.string()}' is not supported (plumb_bob, rational_polynomial)")
+        width = _integer(fs, "image_width", where)
+        height = _integer(fs, "image_height", where)
+    except (cv2.error, SystemError) as exc:
+        raise UserError(f"{where}: unreadable calibration ({' '.join(str(exc).split())[:120]})") from None
+    finally:
+        fs.release()
+    return CameraModel(width, height, K, dist)

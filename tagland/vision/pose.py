@@ -1,0 +1,174 @@
+"""Pose from tags (paper eq. 1): T = [R t; 0 1], camera <- tag and camera <- board.
+
+Frames: camera OpenCV (x right, y down, z out). Tag frame as `tagland.types.TagPose`: origin at
+the tag centre, x right and y down as printed, z into the tag. Board frame as
+`tagland.vision.board`: x forward, y right, z down into the deck. For tags printed with their top
+towards board +x the two are related by tag x = board y, tag y = -board x, tag z = board z.
+
+A square seen small and far is ambiguous: IPPE returns two poses that both fit the corners (the
+tag tilted one way or the other). The right one is the one whose plane normal (tag/board +z, down
+into the deck) agrees with where "down" is in the camera frame: camera +z for a nadir gimbal
+camera, R_world_from_camera^T e_down in general.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from tagland.types import Detection, TagPose, VehicleState
+from tagland.vision.board import Board
+from tagland.vision.camera import CameraModel
+
+# OpenCV's IPPE_SQUARE object points (tag frame with y up, z out of the tag): TL, TR, BR, BL.
+_IPPE_SQUARE = np.array([[-0.5, 0.5, 0.0], [0.5, 0.5, 0.0], [0.5, -0.5, 0.0], [-0.5, -0.5, 0.0]])
+_FLIP_YZ = np.diag([1.0, -1.0, -1.0])  # IPPE tag frame (y up, z out) -> ours (y down, z in)
+
+
+def camera_down(attitude) -> np.ndarray | None:
+    """World "down" as a unit vector in the camera frame.
+
+    attitude: None (unknown), a VehicleState (the camera is a nadir gimbal camera, which holds
+    down along camera +z whatever the vehicle's roll and pitch), or a 3x3 R_world_from_camera.
+    """
+    if attitude is None:
+        return None
+    if isinstance(attitude, VehicleState):
+        return np.array([0.0, 0.0, 1.0])
+    R = np.asarray(attitude, dtype=np.float64).reshape(3, 3)
+    return R[2, :].copy()  # R^T @ (0, 0, 1)
+
+
+def _pick(rvecs, tvecs, errs, down: np.ndarray | None, R_obj: np.ndarray) -> int:
+    """Index of the solution to keep: best agreement of the plane normal with `down`, else lowest error."""
+    import cv2
+
+    if down is None or len(rvecs) < 2:
+        return 0
+    scores = []
+    for rv in rvecs:
+        R = cv2.Rodrigues(rv)[0] @ R_obj
+        scores.append(float(R[:, 2] @ down))
+    return int(np.argmax(scores))
+
+
+def tag_pose(det: Detection, camera: CameraModel, size_m: float | None = None, attitude=None,
+             level: bool = False) -> TagPose | None:
+    """camera <- tag pose of one detection (IPPE_SQUARE, both solutions, ambiguity by attitude).
+
+    level: also fix the tag's normal to the attitude's "down" (`level_pose`)."""
+    import cv2
+
+    s = size_m if size_m is not None else det.tag_size_m
+    if s is None or not s > 0:
+        return None
+    img = np.asarray(det.corners, dtype=np.float64).reshape(4, 1, 2)
+    obj = (_IPPE_SQUARE * s).reshape(4, 1, 3)
+    try:
+        n, rvecs, tvecs, errs = cv2.solvePnPGeneric(obj, img, camera.K, camera.dist, flags=cv2.SOLVEPNP_IPPE_SQUARE)
+    except cv2.error:
+        return None
+    if n < 1:
+        return None
+    k = _pick(rvecs, tvecs, errs, camera_down(attitude), _FLIP_YZ)
+    R = cv2.Rodrigues(rvecs[k])[0] @ _FLIP_YZ
+    t = np.asarray(tvecs[k], dtype=np.float64).reshape(3)
+    err = float(np.asarray(errs).reshape(-1)[k]) if errs is not None and len(errs) else 0.0
+    pose = TagPose(R=R, t=t, reprojection_error_px=err)
+    down = camera_down(attitude)
+    if level and down is not None:
+        obj_ours = (_IPPE_SQUARE * s) @ _FLIP_YZ  # same points in our tag frame
+        pose = level_pose(obj_ours, img, camera, down, pose)
+    return pose
+
+
+def board_pose(detections, camera: CameraModel, board: Board, attitude=None, level: bool = False) -> TagPose | None:
+    """camera <- board pose from every corner of every board tag seen (planar IPPE + LM refine).
+
+    The returned pose's "tag frame" is the board frame (x forward, y right, z down into the deck).
+    attitude picks the IPPE solution; level=True also fixes the board normal to it (`level_pose`).
+    """
+    import cv2
+
+    obj, img = [], []
+    for d in detections:
+        if board.has(d.tag_id):
+            obj.append(board.corners_board(d.tag_id))
+            img.append(np.asarray(d.corners, dtype=np.float64))
+    if not obj:
+        return None
+    obj_a = np.concatenate(obj).reshape(-1, 1, 3)
+    img_a = np.concatenate(img).reshape(-1, 1, 2)
+    try:
+        n, rvecs, tvecs, errs = cv2.solvePnPGeneric(obj_a, img_a, camera.K, camera.dist, flags=cv2.SOLVEPNP_IPPE)
+        if n < 1:
+            return None
+        k = _pick(rvecs, tvecs, errs, camera_down(attitude), np.eye(3))
+        rv, tv = cv2.solvePnPRefineLM(obj_a, img_a, camera.K, camera.dist, rvecs[k].copy(), tvecs[k].copy())
+    except cv2.error:
+        return None
+    proj, _ = cv2.projectPoints(obj_a, rv, tv, camera.K, camera.dist)
+    err = float(np.sqrt(np.mean(np.sum((proj.reshape(-1, 2) - img_a.reshape(-1, 2)) ** 2, axis=1))))
+    pose = TagPose(R=cv2.Rodrigues(rv)[0], t=np.asarray(tv, dtype=np.float64).reshape(3), reprojection_error_px=err)
+    down = camera_down(attitude)
+    if level and down is not None:
+        pose = level_pose(obj_a, img_a, camera, down, pose)
+    return pose
+
+
+def _align_z(down: np.ndarray) -> np.ndarray:
+    """A rotation taking e_z to the unit vector `down` (camera frame)."""
+    z = down / np.linalg.norm(down)
+    x = np.cross([0.0, 1.0, 0.0], z)
+    if np.linalg.norm(x) < 1e-6:
+        x = np.cross([1.0, 0.0, 0.0], z)
+    x /= np.linalg.norm(x)
+    return np.stack([x, np.cross(z, x), z], axis=1)
+
+
+def _rz(a: float) -> np.ndarray:
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def level_pose(obj: np.ndarray, img: np.ndarray, camera: CameraModel, down: np.ndarray, init: TagPose) -> TagPose:
+    """Refine a pose whose plane normal (object +z) is known to be `down` (4 DoF: yaw about it + t).
+
+    With a gimbal holding the camera nadir (and the deck level) the normal is known far better
+    than a few-pixel tag can tell it; fixing it removes the tilt/distance coupling that makes the
+    free pose of a small, far tag misjudge its height. Gauss-Newton on normalised image coordinates.
+    """
+    obj = np.asarray(obj, dtype=np.float64).reshape(-1, 3)
+    pts = np.asarray(img, dtype=np.float64).reshape(-1, 2)
+    rays = camera.unproject(pts)
+    xy = rays[:, :2] / rays[:, 2:3]
+    A = _align_z(np.asarray(down, dtype=np.float64))
+    Rl = A.T @ init.R  # init rotation in the aligned frame; keep its rotation about z
+    p = np.array([np.arctan2(Rl[1, 0] - Rl[0, 1], Rl[0, 0] + Rl[1, 1]), *init.t])
+
+    def resid(q: np.ndarray) -> np.ndarray:
+        P = (A @ _rz(q[0]) @ obj.T).T + q[1:]
+        return ((P[:, :2] / P[:, 2:3]) - xy).ravel()
+
+    for _ in range(20):
+        r = resid(p)
+        J = np.empty((r.size, 4))
+        for k in range(4):
+            dq = np.zeros(4)
+            dq[k] = 1e-6 * max(1.0, abs(p[k]))
+            J[:, k] = (resid(p + dq) - r) / dq[k]
+        step = np.linalg.lstsq(J, -r, rcond=None)[0]
+        p = p + step
+        if np.max(np.abs(step)) < 1e-10:
+            break
+    err = float(np.sqrt(np.mean(resid(p).reshape(-1, 2) ** 2 @ [camera.fx**2, camera.fy**2])))
+    return TagPose(R=A @ _rz(p[0]), t=p[1:].copy(), reprojection_error_px=err)
+
+
+def height_above_board(pose: TagPose) -> float:
+    """Distance of the camera centre from the tag/board plane, metres (|normal . t|)."""
+    return float(abs(pose.R[:, 2] @ pose.t))
+
+
+def range_from_size(pixel_width: float, size_m: float, focal_px: float) -> float:
+    """h ~ f * S / Pw: range to a fronto-parallel tag from its apparent size."""
+    return float(focal_px * size_m / pixel_width) if pixel_width > 0 else float("inf")

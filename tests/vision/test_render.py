@@ -1,0 +1,90 @@
+"""The planar renderer: sign conventions, exact geometry, no false tags on the ground."""
+
+import numpy as np
+import pytest
+
+from tagland.sim.render import PlanarRenderer, ground_texture, nadir_rotation
+from tagland.vision.detector import TagDetector
+
+
+def _project_board_corner(camera, cam_ned, R_wc, deck, tag_id, board):
+    n, e, d, yaw = deck
+    c, s = np.cos(yaw), np.sin(yaw)
+    Rz = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1.0]])
+    world = (Rz @ board.corners_board(tag_id).T).T + [n, e, d]
+    return camera.project((R_wc.T @ (world - cam_ned).T).T)
+
+
+def test_nadir_rotation_axes():
+    R = nadir_rotation(0.0)
+    assert np.allclose(R @ [1, 0, 0], [0, 1, 0])  # camera x (image right) = east
+    assert np.allclose(R @ [0, 1, 0], [-1, 0, 0])  # camera y (image down) = south
+    assert np.allclose(R @ [0, 0, 1], [0, 0, 1])  # camera z = down
+    assert np.allclose(nadir_rotation(np.pi / 2) @ [0, -1, 0], [0, 1, 0])  # yaw east: image up = east
+
+
+@pytest.mark.parametrize("north, east, up, right", [(2.0, 0.0, True, None), (-2.0, 0.0, False, None),
+                                                    (0.0, 2.0, None, True), (0.0, -2.0, None, False)])
+def test_board_north_is_in_the_top_half_east_in_the_right_half(renderer, board, north, east, up, right):
+    det = TagDetector(board, decimate=1.0)
+    # camera 4 m above the deck top, the deck `north`/`east` of the camera
+    img = renderer.render(np.array([0.0, 0.0, -4.5]), nadir_rotation(0.0), (north, east, -0.5, 0.0))
+    (d0,) = [d for d in det.detect(img) if d.tag_id == 0]
+    if up is not None:
+        assert (d0.center[1] < 239.5) == up
+    if right is not None:
+        assert (d0.center[0] > 319.5) == right
+
+
+@pytest.mark.parametrize("height, yaw, cam_yaw, offset", [(1.5, 0.0, 0.0, (0.1, -0.2)), (3.0, 0.7, 0.0, (0.5, 0.3)),
+                                                           (6.0, -2.0, 0.4, (-1.0, 1.5)), (0.6, 3.0, -0.3, (0.0, 0.1))])
+def test_detected_corners_match_the_projected_board(renderer, camera, board, height, yaw, cam_yaw, offset):
+    """Rendering and detection agree to a fraction of a pixel on TL, TR, BR, BL (printed order)."""
+    cam = np.array([offset[0], offset[1], -0.5 - height])
+    R = nadir_rotation(cam_yaw)
+    deck = (0.0, 0.0, -0.5, yaw)
+    img = renderer.render(cam, R, deck)
+    dets = TagDetector(board, decimate=1.0).detect(img)
+    assert dets, "no tag found"
+    for d in dets:
+        expected = _project_board_corner(camera, cam, R, deck, d.tag_id, board)
+        assert np.max(np.abs(d.corners - expected)) < 0.35, (d.tag_id, d.corners, expected)
+        assert d.tag_size_m == board.tag(d.tag_id).size_m
+
+
+def test_tilted_camera_and_imperfections_keep_the_frame_valid(renderer):
+    th = 0.4
+    tilt = np.array([[1, 0, 0], [0, np.cos(th), -np.sin(th)], [0, np.sin(th), np.cos(th)]])
+    rng = np.random.default_rng(0)
+    img = renderer.render([0, 0, -3.0], nadir_rotation(0.2) @ tilt, (1.0, 0, -0.5, 0), rng=rng,
+                          noise_std=4.0, blur_px=3, exposure=1.3)
+    assert img.shape == (480, 640) and img.dtype == np.uint8 and img.std() > 5
+
+
+def test_camera_looking_at_the_horizon_shows_sky(renderer):
+    th = np.pi / 2  # optical axis horizontal: the top half sees no ground
+    tilt = np.array([[1, 0, 0], [0, np.cos(th), -np.sin(th)], [0, np.sin(th), np.cos(th)]])
+    img = renderer.render([0, 0, -2.0], nadir_rotation(0.0) @ tilt, (5.0, 0, -0.5, 0))
+    assert np.all(img[:200] == 180) and not np.all(img[300:] == 180)
+
+
+def test_ground_texture_is_seeded_and_tileable():
+    a, b = ground_texture(1, 256), ground_texture(1, 256)
+    assert np.array_equal(a, b) and not np.array_equal(a, ground_texture(2, 256))
+    # seamless: the wrap-around step is like any other neighbour step
+    inner = np.abs(np.diff(a.astype(int), axis=1)).mean()
+    wrap = np.abs(a[:, 0].astype(int) - a[:, -1].astype(int)).mean()
+    assert wrap < 2 * inner + 1
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_ground_alone_gives_no_detection(camera, board, seed):
+    r = PlanarRenderer(camera, board, ground_seed=seed)
+    det = TagDetector(None, decimate=1.0)  # any tag36h11 id
+    rng = np.random.default_rng(seed)
+    for k in range(6):
+        h = [0.8, 2.0, 4.0, 8.0, 12.0, 20.0][k]
+        cam = np.array([rng.uniform(-50, 50), rng.uniform(-50, 50), -h])
+        img = r.render(cam, nadir_rotation(rng.uniform(-3, 3)), (cam[0] + 500.0, 0.0, -0.5, 0.0),
+                       rng=rng, noise_std=3.0 * (k % 2))
+        assert det.detect(img) == []
