@@ -1,0 +1,52 @@
+"""Tracking mode: in steady state it finds what a full-frame search finds; it reacquires."""
+
+import numpy as np
+
+from tagland.sim.render import nadir_rotation
+from tagland.vision.detector import TagDetector
+from tagland.vision.tracking import TrackingDetector
+
+
+def _descent(renderer, n, h0=8.0, h1=0.7):
+    for k in range(n):
+        s, t = k / n, k / 30.0
+        h = h0 + (h1 - h0) * s
+        deck = (5 * np.cos(t / 5), 5 * np.sin(t / 5), -0.5, t / 5 + np.pi / 2)  # the paper's circle
+        cam = [deck[0] + 0.3 * h * np.sin(3 * t), deck[1] + 0.25 * h * np.cos(4 * t), -0.5 - h]
+        yield t, renderer.render(cam, nadir_rotation(0.1 * np.sin(t)), deck)
+
+
+def test_tracking_finds_what_full_frame_finds(renderer, board):
+    full, trk = TagDetector(board, decimate=1.0), TrackingDetector(board)
+    modes = []
+    for t, img in _descent(renderer, 90):
+        F, T = full.detect(img), trk.detect(img, t)
+        modes.append(trk.last_mode)
+        assert [d.tag_id for d in F] == [d.tag_id for d in T]
+        for a, b in zip(F, T):
+            assert np.max(np.abs(a.corners - b.corners)) < 0.5
+            assert b.tag_size_m == board.tag(b.tag_id).size_m
+    assert modes[0] == "full" and modes.count("roi") >= 85  # the ROI does the work
+
+
+def test_tracking_reacquires_after_the_board_leaves(renderer, board):
+    trk = TrackingDetector(board)
+    R = nadir_rotation(0.0)
+    seen = []
+    for k, north in enumerate([0.0, 0.1, 0.2, 30.0, 30.0, 0.3, 0.35]):
+        img = renderer.render([0.0, 0.0, -4.5], R, (north, 0.0, -0.5, 0.0))
+        seen.append((bool(trk.detect(img, k / 30.0)), trk.last_mode))
+    assert seen[:3] == [(True, "full"), (True, "roi"), (True, "roi")]
+    assert seen[3] == (False, "roi+full") and seen[4] == (False, "full")
+    assert seen[5] == (True, "full") and seen[6] == (True, "roi")
+
+
+def test_tracking_without_board_runs_periodic_full_search(renderer):
+    trk = TrackingDetector(None)
+    img = renderer.render([0.0, 0.0, -3.5], nadir_rotation(0.0), (0.0, 0.0, -0.5, 0.0))
+    modes = []
+    for k in range(31):
+        ids = [d.tag_id for d in trk.detect(img)]
+        assert ids == [0, 1]
+        modes.append(trk.last_mode)
+    assert modes[0] == "full" and modes[29] == "full" and modes[1:29] == ["roi"] * 28
