@@ -6,7 +6,8 @@ trials, and long trials still go one per task, so an interrupted run loses at mo
 the tasks that are running. At most two tasks per worker slot are queued at a time, so Ctrl-C
 cancels the rest cleanly and the chunk size can still adapt. A trial that raises is a result
 (outcome `error`); a task whose worker dies loses its trials, which are retried once, one per
-task, at the end of the run (so the trial that killed the worker cannot take others with it).
+task, at the end of the run (one at a time on a local pool, so the trial that killed the worker
+cannot take others with it).
 """
 
 from __future__ import annotations
@@ -71,6 +72,8 @@ def _init_local_worker() -> None:
 class LocalPool:
     """ProcessPoolExecutor (spawn: the parent has threads) that can be rebuilt after a worker dies."""
 
+    shared_fate = True  # one dead worker breaks the whole pool, and every task running in it
+
     def __init__(self, workers: int):
         self.slots = workers
         self._new()
@@ -99,6 +102,8 @@ class LocalPool:
 
 class DaskPool:
     """A dask.distributed Client's concurrent.futures executor; slots = the cluster's worker threads."""
+
+    shared_fate = False  # a dead worker's tasks are rescheduled by the scheduler; others go on
 
     def __init__(self, address: str, connect_timeout: float):
         from distributed import Client
@@ -227,7 +232,10 @@ def run_trials(
                 pending.extend(retry)
                 retry.clear()
             slots = pool.slots
-            while pending and len(inflight) < 2 * slots:
+            # Retries of a pool whose workers share their fate run alone, so a trial that kills its
+            # worker every time cannot take an innocent retry down with it.
+            limit = 1 if pool.shared_fate and pending and pending[0][1] else 2 * slots
+            while pending and len(inflight) < limit:
                 size = 1 if pending[0][1] else sizer.next(len(pending), slots)
                 chunk = [pending.popleft() for _ in range(min(size, len(pending)))]
                 inflight[pool.submit(run_chunk, trial_fn, [t for t, _ in chunk])] = chunk

@@ -144,8 +144,10 @@ def plot_landing_points(per_arm: dict[str, list[dict[str, Any]]]) -> tuple[str, 
                 ax.scatter([p[1] for p in pts], [p[0] for p in pts], s=12, c=colour, label=f"{outcome} ({len(pts)})",
                            zorder=3)
                 plotted += len(pts)
-        ax.set(xlim=(-1.5, 1.5), ylim=(-2.0, 2.0), aspect="equal", title=arm, xlabel="deck y (right) [m]",
-               ylabel="deck x (forward) [m]")
+        pts = [p for p in (deck_point(r.get("summary") or {}) for r in per_arm[arm]) if p is not None]
+        reach = min(6.0, max([2.0] + [abs(c) + 0.2 for p in pts for c in p]))  # misses far off the deck stay in view
+        ax.set(xlim=(-reach * 0.75, reach * 0.75), ylim=(-reach, reach), aspect="equal", title=arm,
+               xlabel="deck y (right) [m]", ylabel="deck x (forward) [m]")
         ax.grid(alpha=0.3)
         _legend(ax, fontsize=7, loc="lower right")
     for ax in list(axes.flat)[len(arms):]:

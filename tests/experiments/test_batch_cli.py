@@ -1,0 +1,177 @@
+"""`tagland batch` end to end with a stand-in trial function: Dask, kill and resume, report, bad input."""
+
+import base64
+import csv
+import json
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import batch_fakes
+import pytest
+
+from tagland.cli import batch as batch_cli
+from tagland.cli.main import main
+from tagland.config.batch import BatchConfig
+from tagland.experiments.plan import build_plan
+
+HERE = Path(__file__).resolve().parent
+FAKE_CLI = HERE / "batch_fake_cli.py"
+
+
+@pytest.fixture
+def fake(monkeypatch):
+    monkeypatch.setattr(batch_cli, "TRIAL_FN", batch_fakes.quick)
+
+
+def _ids(out):
+    with open(out / "trials.csv", newline="") as f:
+        return [r["trial_id"] for r in csv.DictReader(f)]
+
+
+def _one_error_line(capsys):
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("tagland: error: "), err
+    return err[0]
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--vary", "rover_speed=3:1"], "empty range"),
+        (["--vary", "rover_speed="], "empty list of choices"),
+        (["--vary", "rovr_speed=1:2"], "unknown scenario key 'rovr_speed'"),
+        (["--compare", "profile=linear,curvy"], "profile"),
+        (["--set", "flux=3"], "unknown scenario key 'flux'"),
+        (["--trials", "0"], "trials"),
+        (["--scheduler", "127.0.0.1:1"], "expected tcp://HOST:PORT"),
+    ],
+)
+def test_bad_input_exits_2_with_one_line_and_writes_nothing(tmp_path, capsys, fake, args, message):
+    out = tmp_path / "out"
+    assert main(["batch", "--out", str(out), "--no-progress", *args]) == 2
+    assert message in _one_error_line(capsys)
+    assert not out.exists()
+
+
+def test_unreachable_scheduler_exits_2_within_the_timeout(tmp_path, capsys, fake):
+    import socket
+
+    with socket.socket() as s:  # a port nobody listens on
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    t0 = time.monotonic()
+    rc = main(["batch", "--out", str(tmp_path / "o"), "--scheduler", f"tcp://127.0.0.1:{port}", "--connect-timeout", "1"])
+    assert rc == 2 and time.monotonic() - t0 < 10
+    assert f"tcp://127.0.0.1:{port}: cannot connect within 1 s" in _one_error_line(capsys)
+    assert not (tmp_path / "o").exists()
+
+
+def test_bad_batch_file_names_the_file(tmp_path, capsys, fake):
+    cfg = tmp_path / "b.toml"
+    cfg.write_text("[vary]\nwind = {min = 3, max = 1}\n")
+    assert main(["batch", "--out", str(tmp_path / "o"), "--config", str(cfg)]) == 2
+    assert "b.toml: vary: wind: empty range" in _one_error_line(capsys)
+    cfg.write_text("trails = 3\n")
+    assert main(["batch", "--out", str(tmp_path / "o"), "--config", str(cfg)]) == 2
+    assert "unknown key 'trails'" in _one_error_line(capsys)
+
+
+def test_small_batch_on_a_local_dask_cluster(tmp_path, fake, capsys):
+    from distributed import LocalCluster
+
+    out = tmp_path / "dask"
+    with LocalCluster(n_workers=1, threads_per_worker=2, processes=False, host="127.0.0.1", protocol="tcp",
+                      dashboard_address=None) as cluster:
+        assert cluster.scheduler_address.startswith("tcp://127.0.0.1:")
+        rc = main(["batch", "--out", str(out), "--trials", "15", "--compare", "controller=paper,tagland",
+                   "--scheduler", cluster.scheduler_address, "--no-progress"])
+    assert rc == 0
+    assert sorted(_ids(out)) == sorted(t.trial_id for t in build_plan(BatchConfig(trials=15), compare_flags=["controller=paper,tagland"]).trials())
+    doc = json.loads((out / "summary.json").read_text())
+    assert doc["trials"] == 30 and doc["run"]["executor"] == cluster.scheduler_address
+    assert list(doc["arms"]) == ["controller=paper", "controller=tagland"]
+    assert "30 trials" in capsys.readouterr().out
+
+
+def test_report_renders_with_embedded_plots_and_summary_fields(tmp_path, fake):
+    out = tmp_path / "r"
+    assert main(["batch", "--out", str(out), "--trials", "40", "--compare", "profile=linear,table",
+                 "--vary", "rover_speed=0.5,1,2,3", "-j", "2", "--no-progress"]) == 0
+    doc = json.loads((out / "summary.json").read_text())
+    for key in ("trials", "success_rate", "success_rate_ci95", "touchdown_offset_m", "time_to_land_s", "outcomes"):
+        assert key in doc
+    assert set(doc["touchdown_offset_m"]) >= {"median", "p95", "max"} and set(doc["time_to_land_s"]) >= {"median", "p95"}
+    assert doc["trials"] == 80 and sum(doc["outcomes"].values()) == 80
+    assert [g["rover_speed"] for g in doc["by_speed"]["profile=table"]] == [0.5, 1.0, 2.0, 3.0]
+    html = (out / "report.html").read_text()
+    images = re.findall(r'<img alt="([^"]+)" src="data:image/png;base64,([A-Za-z0-9+/=]+)"', html)
+    assert [alt for alt, _ in images] == ["Touchdown offset CDF", "Success rate vs rover speed",
+                                          "Touchdown points on the board", "Time to land"]
+    assert all(base64.b64decode(b).startswith(b"\x89PNG\r\n\x1a\n") for _, b in images)
+    assert "profile=linear" in html and "profile=table" in html and "no deck-frame touchdown point" not in html
+
+
+def test_rerun_resumes_and_more_trials_extend(tmp_path, fake, capsys):
+    out = tmp_path / "x"
+    args = ["batch", "--out", str(out), "--compare", "profile=linear,table", "--no-progress"]
+    assert main([*args, "--trials", "5"]) == 0
+    first = (out / "trials.csv").read_text()
+    assert main([*args, "--trials", "5"]) == 0
+    assert (out / "trials.csv").read_text() == first  # nothing re-run, nothing appended
+    assert main([*args, "--trials", "8"]) == 0
+    assert (out / "trials.csv").read_text().startswith(first) and len(_ids(out)) == 16
+    capsys.readouterr()
+    assert main([*args, "--trials", "8", "--vary", "wind=0:1"]) == 2
+    assert "holds a different batch" in _one_error_line(capsys)
+
+
+def _run_and_kill(out, trials, sig, wait_rows):
+    cmd = [sys.executable, str(FAKE_CLI), "slow", "batch", "--out", str(out), "--trials", str(trials),
+           "--compare", "profile=linear,table", "--set", "max_duration=60", "-j", "2", "--no-progress"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    deadline = time.monotonic() + 60
+    try:
+        while time.monotonic() < deadline:
+            if (out / "trials.csv").exists() and len(_ids(out)) >= wait_rows:
+                break
+            assert proc.poll() is None, proc.communicate()
+            time.sleep(0.05)
+        if sig == signal.SIGKILL:
+            os.killpg(proc.pid, signal.SIGKILL)  # the batch and its workers die at once, like a lost machine
+        else:
+            os.kill(proc.pid, sig)  # Ctrl-C to the batch only
+        _, err = proc.communicate(timeout=30)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    return proc.returncode, err, cmd
+
+
+@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGINT])
+def test_kill_and_resume_loses_nothing_and_duplicates_nothing(tmp_path, sig):
+    out = tmp_path / "k"
+    trials = 40  # 80 trials of 60 ms on 2 workers: ~2.5 s in all
+    rc, err, cmd = _run_and_kill(out, trials, sig, wait_rows=10)
+    before = (out / "trials.csv").read_text()
+    n_before = len(_ids(out))
+    assert 10 <= n_before < 2 * trials, "the kill came too late to test anything"
+    if sig == signal.SIGINT:
+        assert rc == 130 and err.strip().count("\n") == 0 and "rerun the same command to resume" in err
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    after = (out / "trials.csv").read_text()
+    assert after.startswith(before.rsplit("\n", 1)[0])  # finished rows untouched (a cut last line aside)
+    ids = _ids(out)
+    plan = build_plan(BatchConfig(trials=trials), compare_flags=["profile=linear,table"], set_flags=["max_duration=60"])
+    assert len(ids) == len(set(ids)) == 2 * trials
+    assert set(ids) == {t.trial_id for t in plan.trials()}
+    rows = {r["trial_id"]: r for r in csv.DictReader(open(out / "trials.csv", newline=""))}
+    for t in plan.trials():  # every row is the result of its own trial, however the run was cut
+        assert json.loads(rows[t.trial_id]["summary"]) == batch_fakes.quick(t.scenario)
+    assert json.loads((out / "summary.json").read_text())["trials"] == 2 * trials
