@@ -1,0 +1,74 @@
+"""The paper's figures from a flight's telemetry (PNG, matplotlib Agg).
+
+- fig9_plan.png: trajectories of the vehicle and the rover in plan view (east right, north up);
+- fig10_height.png: vehicle height above ground and deck height vs time;
+- fig11_attitude.png: roll and pitch vs time, measured and commanded.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+
+def write_figures(telem, out: Path, summary: dict) -> list[Path]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    col = telem.column
+    t = col("t")
+    title = f"{summary['outcome']}  offset {summary['touchdown_offset_m']} m  seed {summary['seed']}"
+    paths = []
+
+    fig, ax = plt.subplots(figsize=(6, 6))
+    ax.plot(col("rover_e"), col("rover_n"), color="tab:orange", label="rover (board centre)")
+    ax.plot(col("e"), col("n"), color="tab:blue", label="vehicle")
+    ax.plot(col("e")[0], col("n")[0], "o", color="tab:blue", ms=4)
+    if summary.get("touchdown_time_s") is not None:
+        i = min(range(len(t)), key=lambda j: abs(t[j] - summary["touchdown_time_s"]))
+        ax.plot(col("e")[i], col("n")[i], "x", color="k", ms=8, label="touchdown")
+    ax.set_xlabel("east (m)")
+    ax.set_ylabel("north (m)")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="best", fontsize=8)
+    ax.set_title(f"Fig. 9 - plan view\n{title}", fontsize=9)
+    paths.append(_save(fig, out / "fig9_plan.png", plt))
+
+    fig, ax = plt.subplots(figsize=(8, 4))
+    ax.plot(t, [-d for d in col("d")], label="vehicle height (m)")
+    ax.plot(t, [-d for d in col("deck_down")], "--", label="deck top (m)")
+    _mark_first_detection(ax, summary)
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("height above ground (m)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="best", fontsize=8)
+    ax.set_title(f"Fig. 10 - height vs time\n{title}", fontsize=9)
+    paths.append(_save(fig, out / "fig10_height.png", plt))
+
+    fig, axs = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
+    for ax, name in zip(axs, ("roll", "pitch")):
+        ax.plot(t, col(f"{name}_deg"), label=f"{name} measured")
+        sp = col(f"sp_{name}_deg")
+        ax.plot(t, [float("nan") if v is None else v for v in sp], "--", label=f"{name} commanded (offboard)")
+        _mark_first_detection(ax, summary)
+        ax.set_ylabel(f"{name} (deg)")
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="best", fontsize=8)
+    axs[-1].set_xlabel("time (s)")
+    axs[0].set_title(f"Fig. 11 - roll and pitch vs time\n{title}", fontsize=9)
+    paths.append(_save(fig, out / "fig11_attitude.png", plt))
+    return paths
+
+
+def _mark_first_detection(ax, summary) -> None:
+    if summary.get("first_detection_s") is not None:
+        ax.axvline(summary["first_detection_s"], color="gray", lw=0.8, ls=":")
+
+
+def _save(fig, path: Path, plt) -> Path:
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

@@ -1,0 +1,370 @@
+"""A PX4-like flight controller for the simulated hexacopter; implements `tagland.vehicles.autopilot.Autopilot`.
+
+Structure follows PX4's multicopter stack (mc_pos_control -> mc_att_control -> mc_rate_control
+-> control allocation), with PX4's default parameters where they carry over:
+
+- position P (MPC_XY_P 0.95, MPC_Z_P 1.0) -> velocity PI (MPC_XY_VEL_P_ACC 1.8, MPC_XY_VEL_I_ACC 0.4,
+  MPC_Z_VEL_P_ACC 4.0, MPC_Z_VEL_I_ACC 2.0; the D terms are left at 0) -> acceleration -> thrust
+  vector with the hover thrust, tilt limited to MPC_TILTMAX_AIR 45 deg;
+- attitude P on the rotation error (MC_ROLL_P = MC_PITCH_P 6.5, MC_YAW_P 2.8), rate limits
+  MC_ROLLRATE_MAX = MC_PITCHRATE_MAX 220 deg/s, MC_YAWRATE_MAX 200 deg/s;
+- rate PI in physical units (angular acceleration per rate error, times the inertia): PX4's
+  MC_*RATE_P are normalised by the airframe's control effectiveness, ours are chosen for a
+  ~20 rad/s rate loop, which with the attitude P gives the ~0.15 s attitude lag of a PX4 multicopter;
+- control allocation: least-squares inverse of the rotor effectiveness matrix, desaturated by
+  shifting collective thrust (roll/pitch first), motor commands linear in thrust
+  (PX4's THR_MDL_FAC compensation of the w^2 thrust curve).
+
+Normalised collective thrust (offboard attitude targets, 0..1) means what it means to PX4 SITL
+flying this Gazebo model with THR_MDL_FAC = 0: the motor command equals the thrust command and the
+motor plugin spins the rotor at w = 1500 u + 100 rad/s, so the collective force is
+6 * motorConstant * (1500 u + 100)^2. The model hovers at `params.hover_thrust` (~0.41); PX4's
+hover-thrust estimator converges there, so the position modes use it directly.
+
+Modes: takeoff (climb at MPC_TKO_SPEED 1.5 m/s to the altitude, then hold), hold (position),
+offboard attitude, land (hold the horizontal position where LAND was commanded, descend at
+MPC_LAND_SPEED 0.7 m/s, detect touchdown, disarm after COM_DISARM_LAND 2 s). Offboard loss: if no
+target arrives for COM_OF_LOSS_T (1 s), fail safe to `offboard_loss_action` (hold or land).
+
+Land detector after PX4's MulticopterLandDetector: ground contact (no vertical motion, horizontal
+speed < LNDMC_XY_VEL_MAX 1.5 m/s, while descending or at low thrust) for 0.35 s, then maybe-landed
+(low thrust, rates < LNDMC_ROT_MAX 20 deg/s) for 0.25 s, then landed after 0.3 s more.
+
+State estimate: truth plus a constant attitude bias drawn from the seed (std 0.3 deg on roll and
+pitch, an EKF/IMU-alignment error), so that runs with different seeds differ like SITL runs do.
+Frames: world NED, body FRD.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from tagland.sim.hexacopter import HexacopterParams
+from tagland.types import FlightMode, VehicleState
+
+
+@dataclass(frozen=True)
+class FlightControllerParams:
+    xy_p: float = 0.95
+    z_p: float = 1.0
+    xy_vel_p: float = 1.8
+    xy_vel_i: float = 0.4
+    z_vel_p: float = 4.0
+    z_vel_i: float = 2.0
+    xy_vel_max: float = 5.0  # MPC_XY_CRUISE
+    z_vel_max_up: float = 3.0
+    z_vel_max_dn: float = 1.5
+    tilt_max_deg: float = 45.0
+    takeoff_speed: float = 1.5
+    land_speed: float = 0.7
+    att_p: tuple[float, float, float] = (6.5, 6.5, 2.8)
+    rate_max_deg: tuple[float, float, float] = (220.0, 220.0, 200.0)
+    rate_p: tuple[float, float, float] = (20.0, 20.0, 10.0)  # 1/s
+    rate_i: tuple[float, float, float] = (10.0, 10.0, 5.0)  # 1/s^2
+    rate_i_lim: float = 5.0  # rad/s^2
+    thr_min: float = 0.12  # MPC_THR_MIN
+    offboard_loss_timeout: float = 1.0  # COM_OF_LOSS_T
+    offboard_loss_action: str = "hold"  # "hold" or "land"
+    disarm_after_land: float = 2.0  # COM_DISARM_LAND
+    land_z_vel_max: float = 0.25  # LNDMC_Z_VEL_MAX
+    land_xy_vel_max: float = 1.5  # LNDMC_XY_VEL_MAX
+    land_rot_max_deg: float = 20.0  # LNDMC_ROT_MAX
+    attitude_bias_std_deg: float = 0.3
+
+
+@dataclass
+class Kinematics:
+    """Vehicle truth handed to the controller each step: world NED, body FRD."""
+
+    pos: np.ndarray
+    vel: np.ndarray
+    R: np.ndarray  # world NED <- body FRD
+    omega: np.ndarray  # body rates, FRD, rad/s
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
+def euler_to_R(roll: float, pitch: float, yaw: float) -> np.ndarray:
+    """ZYX Euler angles -> rotation world NED <- body FRD."""
+    cr, sr, cp, sp, cy, sy = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch), math.cos(yaw), math.sin(yaw)
+    return np.array(
+        [
+            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+            [-sp, cp * sr, cp * cr],
+        ]
+    )
+
+
+def R_to_euler(R: np.ndarray) -> tuple[float, float, float]:
+    return (
+        math.atan2(R[2, 1], R[2, 2]),
+        -math.asin(max(-1.0, min(1.0, R[2, 0]))),
+        math.atan2(R[1, 0], R[0, 0]),
+    )
+
+
+class FlightController:
+    """PX4-like autopilot. `update(t, kin)` runs the whole cascade once and returns motor commands."""
+
+    def __init__(self, params: HexacopterParams, fc: FlightControllerParams | None = None, seed: int = 0, dt: float = 0.002):
+        self.p = params
+        self.c = fc or FlightControllerParams()
+        self.dt = dt
+        # Body-frame FRD rotor geometry relative to the CoM, and the allocation matrix.
+        S = np.array([1.0, -1.0, -1.0])
+        com = np.array(params.com_flu)
+        self.rotor_frd = (np.array(params.rotor_pos_flu) - com) * S
+        dirs = np.array(params.rotor_dir, dtype=float)
+        A = np.vstack([np.ones(6), -self.rotor_frd[:, 1], self.rotor_frd[:, 0], dirs * params.moment_constant])
+        self.alloc = np.linalg.pinv(A)  # 6x4: [F, tx, ty, tz] -> rotor thrusts
+        self.J = np.array(params.inertia_flu) * np.outer(S, S)  # FLU -> FRD
+        self.f_max = params.max_rotor_thrust
+        self.hover = params.hover_thrust
+        rng = np.random.default_rng([seed, 0xFC])
+        b = np.radians(self.c.attitude_bias_std_deg) * rng.normal(size=2)
+        self.R_bias = euler_to_R(b[0], b[1], 0.0)
+        self.home = np.zeros(3)
+        self.now = 0.0
+        self.armed = False
+        self.mode = FlightMode.HOLD
+        self.landed = True
+        self._target = None  # offboard attitude target (roll, pitch, yaw, thrust)
+        self._target_t = -1e9
+        self._pos_sp = np.zeros(3)
+        self._yaw_sp = 0.0
+        self._takeoff_alt = 0.0
+        self._vel_int = np.zeros(3)
+        self._rate_int = np.zeros(3)
+        self._collective = 0.0
+        self._att_sp = (0.0, 0.0, 0.0)
+        self._est: Kinematics | None = None
+        self._gc_t = self._ml_t = self._ld_t = 0.0  # land detector timers
+        self.ground_contact = False
+        self._landed_at = None
+        self._takeoff_t = -1e9
+        self.events: list[tuple[float, str]] = []
+
+    # ---- Autopilot protocol ----------------------------------------------------------------
+    def state(self) -> VehicleState:
+        k = self._est
+        if k is None:
+            return VehicleState(armed=self.armed, landed=self.landed, mode=self.mode)
+        r, p, y = R_to_euler(k.R)
+        return VehicleState(
+            roll=r, pitch=p, yaw=y, velocity_ned=tuple(float(v) for v in k.vel),
+            altitude_m=float(self.home[2] - k.pos[2]), armed=self.armed, landed=self.landed, mode=self.mode,
+        )
+
+    def arm(self) -> bool:
+        if not self.armed:
+            self.armed = True
+            if self._est is not None and self.landed:
+                self.home = self._est.pos.copy()  # PX4 sets home where it arms
+            self._rate_int[:] = 0.0
+            self._vel_int[:] = 0.0
+            self._log("armed")
+        return True
+
+    def disarm(self) -> bool:
+        if self.armed and not self.landed:
+            return False  # PX4 refuses to disarm in flight (without force)
+        self.armed = False
+        self._log("disarmed")
+        return True
+
+    def takeoff(self, altitude_m: float) -> bool:
+        if self._est is None or not math.isfinite(altitude_m) or altitude_m <= 0.0:
+            return False
+        self.arm()
+        self._set_mode(FlightMode.TAKEOFF)
+        self._pos_sp = self._est.pos.copy()
+        self._takeoff_alt = float(altitude_m)
+        self._yaw_sp = R_to_euler(self._est.R)[2]
+        self.landed = False
+        self._takeoff_t = self.now
+        return True
+
+    def hold(self) -> bool:
+        if self._est is None:
+            return False
+        self._enter_hold()
+        return True
+
+    def land(self) -> bool:
+        if self._est is None or not self.armed:
+            return False
+        self._set_mode(FlightMode.LAND)
+        self._pos_sp = self._est.pos.copy()
+        return True
+
+    def set_attitude_target(self, roll: float, pitch: float, yaw: float, thrust: float, t: float) -> None:
+        vals = (roll, pitch, yaw, thrust)
+        if not all(math.isfinite(v) for v in vals):
+            return  # PX4 ignores non-finite setpoints
+        self._target = (roll, pitch, yaw, min(1.0, max(0.0, thrust)))
+        self._target_t = t
+
+    def start_offboard(self) -> bool:
+        if not self.armed or self._target is None or self.now - self._target_t > self.c.offboard_loss_timeout:
+            return False
+        self._set_mode(FlightMode.OFFBOARD)
+        return True
+
+    # ---- the cascade -----------------------------------------------------------------------
+    def update(self, t: float, kin: Kinematics) -> np.ndarray:
+        """One control step at time t. Returns the six motor commands in 0..1 (0 when disarmed)."""
+        self.now = t
+        est = Kinematics(kin.pos, kin.vel, kin.R @ self.R_bias, kin.omega)
+        self._est = est
+        if not self.armed:
+            self._collective = 0.0
+            return np.zeros(6)
+        if self.mode == FlightMode.OFFBOARD and t - self._target_t > self.c.offboard_loss_timeout:
+            self._log("offboard lost")
+            self.land() if self.c.offboard_loss_action == "land" else self._enter_hold()
+
+        if self.mode == FlightMode.OFFBOARD:
+            r, p, y, thrust = self._target
+            R_sp = euler_to_R(r, p, y)
+            collective = thrust
+        else:
+            R_sp, collective = self._position_control(est)
+        self._land_detector(est, collective)
+        if self.ground_contact and self.mode == FlightMode.LAND:
+            R_sp = euler_to_R(0.0, 0.0, self._yaw_sp)  # PX4 stops horizontal control on ground contact
+        if self.landed:
+            collective = 0.0
+        self._collective = collective
+        self._att_sp = R_to_euler(R_sp)
+        torque = self._attitude_rate_control(est, R_sp)
+        return self._allocate(self.force_of_thrust(collective) if collective > 0 else 0.0, torque)
+
+    def _position_control(self, k: Kinematics) -> tuple[np.ndarray, float]:
+        c, dt = self.c, self.dt
+        sp = self._pos_sp
+        if self.mode == FlightMode.TAKEOFF:
+            target_z = self.home[2] - self._takeoff_alt
+            if abs(k.pos[2] - target_z) < 0.1:
+                self._log("takeoff done")
+                self._enter_hold()
+            v_sp = np.array([c.xy_p * (sp[0] - k.pos[0]), c.xy_p * (sp[1] - k.pos[1]), 0.0])
+            v_sp[2] = max(-c.takeoff_speed, min(c.z_vel_max_dn, c.z_p * (target_z - k.pos[2])))
+        elif self.mode == FlightMode.LAND:
+            v_sp = np.array([c.xy_p * (sp[0] - k.pos[0]), c.xy_p * (sp[1] - k.pos[1]), c.land_speed])
+        else:
+            v_sp = np.array([c.xy_p * (sp[0] - k.pos[0]), c.xy_p * (sp[1] - k.pos[1]), c.z_p * (sp[2] - k.pos[2])])
+            v_sp[2] = max(-c.z_vel_max_up, min(c.z_vel_max_dn, v_sp[2]))
+        vxy = math.hypot(v_sp[0], v_sp[1])
+        if vxy > c.xy_vel_max:
+            v_sp[:2] *= c.xy_vel_max / vxy
+        err = v_sp - k.vel
+        gains_p = np.array([c.xy_vel_p, c.xy_vel_p, c.z_vel_p])
+        gains_i = np.array([c.xy_vel_i, c.xy_vel_i, c.z_vel_i])
+        if self.landed or self.ground_contact:
+            err = np.array([0.0, 0.0, err[2]])
+        self._vel_int = np.clip(self._vel_int + gains_i * err * dt, -5.0, 5.0)
+        acc = gains_p * err + self._vel_int
+        g = self.p.gravity
+        force = np.array([acc[0], acc[1], acc[2] - g])  # specific force wanted, NED
+        up = -force[2]
+        if up < 0.1 * g:
+            force[2] = -0.1 * g
+            up = 0.1 * g
+        horiz = math.hypot(force[0], force[1])
+        tmax = math.tan(math.radians(c.tilt_max_deg))
+        if horiz > up * tmax:
+            force[:2] *= up * tmax / horiz
+        # Thrust along body -z: body z points opposite the wanted force.
+        z_b = -force / np.linalg.norm(force)
+        x_c = np.array([math.cos(self._yaw_sp), math.sin(self._yaw_sp), 0.0])
+        y_b = _cross(z_b, x_c)
+        y_b /= np.linalg.norm(y_b)
+        x_b = _cross(y_b, z_b)
+        R_sp = np.column_stack([x_b, y_b, z_b])
+        collective = self.thrust_of_force(float(np.linalg.norm(force)) * self.p.mass_kg)
+        return R_sp, min(1.0, max(c.thr_min, collective))
+
+    def force_of_thrust(self, u: float) -> float:
+        """Collective force, N, of a normalised thrust command (all motors at u)."""
+        w = min(u * self.p.max_rot_velocity + self.p.idle_rot_velocity, self.p.max_rot_velocity)
+        return 6.0 * self.p.motor_constant * w * w
+
+    def thrust_of_force(self, force: float) -> float:
+        w = math.sqrt(max(force, 0.0) / (6.0 * self.p.motor_constant))
+        return min(1.0, max(0.0, (w - self.p.idle_rot_velocity) / self.p.max_rot_velocity))
+
+    def _attitude_rate_control(self, k: Kinematics, R_sp: np.ndarray) -> np.ndarray:
+        c = self.c
+        E = R_sp.T @ k.R - k.R.T @ R_sp
+        e_R = 0.5 * np.array([E[2, 1], E[0, 2], E[1, 0]])
+        rate_max = np.radians(c.rate_max_deg)
+        rate_sp = np.clip(-np.array(c.att_p) * e_R, -rate_max, rate_max)
+        err = rate_sp - k.omega
+        if self.landed:
+            self._rate_int[:] = 0.0
+        else:
+            self._rate_int = np.clip(self._rate_int + np.array(c.rate_i) * err * self.dt, -c.rate_i_lim, c.rate_i_lim)
+        alpha = np.array(c.rate_p) * err + self._rate_int
+        return self.J @ alpha + _cross(k.omega, self.J @ k.omega)
+
+    def _allocate(self, total_force: float, torque: np.ndarray) -> np.ndarray:
+        f = self.alloc[:, 0] * total_force + self.alloc[:, 1:] @ torque
+        hi, lo = f.max(), f.min()
+        if hi > self.f_max:
+            f -= min(hi - self.f_max, max(0.0, lo))  # give up collective before roll/pitch
+        elif lo < 0.0:
+            f += min(-lo, self.f_max - hi)
+        f = np.clip(f, 0.0, self.f_max)
+        w = np.sqrt(f / self.p.motor_constant)
+        return np.clip((w - self.p.idle_rot_velocity) / self.p.max_rot_velocity, 0.0, 1.0)
+
+    # ---- land detector ---------------------------------------------------------------------
+    def _land_detector(self, k: Kinematics, collective: float) -> None:
+        c, dt = self.c, self.dt
+        if self.now - self._takeoff_t < 2.0 or self.mode == FlightMode.TAKEOFF:
+            self.ground_contact = False
+            self._gc_t = self._ml_t = self._ld_t = 0.0
+            return
+        low_thrust = collective <= c.thr_min + 0.3 * (self.hover - c.thr_min)
+        descending = self.mode == FlightMode.LAND or low_thrust
+        still = abs(k.vel[2]) < c.land_z_vel_max and math.hypot(k.vel[0], k.vel[1]) < c.land_xy_vel_max
+        self._gc_t = self._gc_t + dt if (descending and still) else 0.0
+        self.ground_contact = self._gc_t >= 0.35
+        rot_ok = float(np.linalg.norm(k.omega)) < math.radians(c.land_rot_max_deg)
+        self._ml_t = self._ml_t + dt if (self.ground_contact and low_thrust and rot_ok) else 0.0
+        self._ld_t = self._ld_t + dt if self._ml_t >= 0.25 else 0.0
+        if not self.landed and self._ld_t >= 0.3:
+            self.landed = True
+            self._landed_at = self.now
+            self._log("landed")
+        if self.landed and self.armed and self.now - self._landed_at >= c.disarm_after_land:
+            self.disarm()
+
+    # ---- helpers ---------------------------------------------------------------------------
+    def _enter_hold(self) -> None:
+        self._set_mode(FlightMode.HOLD)
+        if self._est is not None:
+            self._pos_sp = self._est.pos.copy()
+            self._yaw_sp = R_to_euler(self._est.R)[2]
+
+    def _set_mode(self, mode: FlightMode) -> None:
+        if mode != self.mode:
+            self._log(f"mode {self.mode.value} -> {mode.value}")
+            self.mode = mode
+
+    def _log(self, what: str) -> None:
+        self.events.append((round(self.now, 4), what))
+
+    @property
+    def attitude_setpoint(self) -> tuple[float, float, float]:
+        return self._att_sp
+
+    @property
+    def collective(self) -> float:
+        return self._collective

@@ -1,0 +1,98 @@
+"""How a simulated flight ended, judged from ground truth (never from the pilot's own opinion).
+
+Outcomes:
+- `landed`: the vehicle came to rest with its gear on the deck (`landed_on_deck` true);
+- `missed`: it came to rest on the ground, or it had the tag and lost it for good (at the time
+  limit it was searching or had lost the target);
+- `aborted`: the pilot gave up (its state reached `abort`) and the vehicle is not on the deck;
+- `crashed`: the body (not the gear) hit something, or it tipped past 70 deg;
+- `timeout`: none of the above by `max_duration`.
+
+Touchdown is the first gear contact after the vehicle has been airborne; `touchdown_offset_m`
+is the horizontal distance of the vehicle from the board centre at that instant, in the deck's
+frame (x forward, y right). The flight is over once the vehicle is at rest: the autopilot has
+disarmed, or the gear has touched continuously for `rest_s` with no disarm.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from tagland.sim.world import Truth
+
+AIRBORNE_M = 1.0  # above this height over the ground the vehicle counts as airborne
+TIP_OVER_DEG = 70.0
+
+
+@dataclass
+class Verdict:
+    outcome: str
+    reason: str
+
+
+class Judge:
+    def __init__(self, rest_s: float = 6.0, abort_wait_s: float = 5.0):
+        self.rest_s = rest_s
+        self.abort_wait_s = abort_wait_s
+        self.airborne = False
+        self.takeoff_t: float | None = None
+        self.touchdown: dict | None = None
+        self.contact_since: float | None = None
+        self.max_tilt = 0.0
+        self.abort_t: float | None = None
+        self.verdict: Verdict | None = None
+        self.rest: dict | None = None
+
+    def update(self, tr: Truth, armed: bool, pilot_state: str, seen_tag: bool) -> Verdict | None:
+        if self.verdict is not None:
+            return self.verdict
+        height = -tr.pos_ned[2]
+        contact = tr.gear_on_deck or tr.gear_on_ground
+        if self.takeoff_t is None and armed:
+            self.takeoff_t = tr.t
+        if height > AIRBORNE_M:
+            self.airborne = True
+        if self.airborne:
+            self.max_tilt = max(self.max_tilt, tr.tilt_deg)
+        if not all(math.isfinite(float(x)) for x in tr.pos_ned):
+            return self._end("crashed", "state became non-finite")
+        if tr.tilt_deg > TIP_OVER_DEG:
+            return self._end("crashed", f"tipped over ({tr.tilt_deg:.0f} deg)")
+        if self.airborne and tr.body_contact:
+            return self._end("crashed", "the body hit the " + ("deck" if tr.gear_on_deck or not tr.gear_on_ground else "ground"))
+        if pilot_state == "abort" and self.abort_t is None:
+            self.abort_t = tr.t
+        if self.airborne and contact and self.touchdown is None:
+            x, y = tr.offset_in_deck_frame()
+            self.touchdown = {
+                "t": tr.t, "on_deck": tr.gear_on_deck, "offset_xy": (x, y), "offset": math.hypot(x, y),
+                "vertical_speed": float(tr.vel_ned[2]),
+            }
+        if self.airborne:
+            self.contact_since = (self.contact_since if self.contact_since is not None else tr.t) if contact else None
+            at_rest = contact and (not armed or tr.t - self.contact_since >= self.rest_s)
+            if at_rest:
+                x, y = tr.offset_in_deck_frame()
+                self.rest = {"t": tr.t, "on_deck": tr.gear_on_deck and not tr.gear_on_ground, "offset": math.hypot(x, y)}
+                if self.rest["on_deck"]:
+                    return self._end("landed", "at rest on the deck")
+                if self.abort_t is not None:
+                    return self._end("aborted", "pilot aborted; at rest on the ground")
+                return self._end("missed", "at rest on the ground beside the deck")
+        if self.abort_t is not None and tr.t - self.abort_t >= self.abort_wait_s and not contact:
+            return self._end("aborted", "pilot aborted")
+        return None
+
+    def at_time_limit(self, pilot_state: str, seen_tag: bool) -> Verdict:
+        if self.verdict is not None:
+            return self.verdict
+        if self.abort_t is not None or pilot_state == "abort":
+            return self._end("aborted", "pilot aborted")
+        if seen_tag and pilot_state in ("search", "lost"):
+            return self._end("missed", f"target lost ({pilot_state}) at the time limit")
+        return self._end("timeout", f"time limit reached in state {pilot_state}")
+
+    def _end(self, outcome: str, reason: str) -> Verdict:
+        self.verdict = Verdict(outcome, reason)
+        return self.verdict

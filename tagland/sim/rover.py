@@ -1,0 +1,78 @@
+"""The rover's path: where its deck is (world NED) at time t, and how fast it moves.
+
+Paths, all at constant ground speed `speed` (m/s), heading along the direction of travel:
+
+- `circle`: radius R about the centre, driven clockwise seen from above (north -> east), the
+  paper's scenario (R = 5 m at 1 m/s). The phase is the angle of the start point, degrees from
+  north, measured about the centre.
+- `line`: a straight line through the centre heading along the phase direction; the rover starts
+  R before the centre and keeps going.
+- `figure8`: two tangent circles of radius R that meet at the centre (clockwise then
+  counter-clockwise); the phase rotates the whole figure about the centre.
+
+The deck's yaw rate steps where the figure-8 changes lobes; the deck's joints follow it exactly.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class RoverState:
+    north: float
+    east: float
+    yaw: float  # heading, rad, NED (0 = north, +pi/2 = east)
+    v_north: float
+    v_east: float
+    yaw_rate: float  # rad/s
+
+
+@dataclass(frozen=True)
+class RoverPath:
+    kind: str = "circle"
+    speed: float = 1.0
+    radius: float = 5.0
+    center_north: float = 0.0
+    center_east: float = 0.0
+    phase_deg: float = 0.0
+
+    def state(self, t: float) -> RoverState:
+        v, R = self.speed, self.radius
+        ph = math.radians(self.phase_deg)
+        if self.kind == "circle":
+            return self._arc(t, R, v, ph, +1, self.center_north, self.center_east)
+        if self.kind == "line":
+            s = -R + v * t
+            cn, ce = math.cos(ph), math.sin(ph)
+            return RoverState(self.center_north + s * cn, self.center_east + s * ce, ph, v * cn, v * ce, 0.0)
+        if self.kind == "figure8":
+            # Lobe A centred at +R along the phase-perpendicular axis, lobe B at -R; the rover starts
+            # at the centre heading along `ph`, each lobe is a full circle of length 2 pi R.
+            lobe = 2.0 * math.pi * R
+            s = (v * t) % (2.0 * lobe)
+            first = s < lobe
+            s_l = s if first else s - lobe
+            side = +1 if first else -1  # +1: turning right (clockwise) about a centre to the right
+            right = ph + math.pi / 2.0
+            cn = self.center_north + side * R * math.cos(right)
+            ce = self.center_east + side * R * math.sin(right)
+            # start angle of the centre -> rover vector, about the lobe centre
+            a0 = math.atan2(self.center_east - ce, self.center_north - cn)
+            return self._arc(s_l / v if v > 0 else 0.0, R, v, a0, side, cn, ce)
+        raise ValueError(f"unknown rover path {self.kind!r}")
+
+    @staticmethod
+    def _arc(t: float, R: float, v: float, a0: float, turn: int, cn: float, ce: float) -> RoverState:
+        """On a circle about (cn, ce), starting at angle a0 (from north), turn +1 clockwise seen from above."""
+        w = turn * v / R
+        a = a0 + w * t
+        n, e = cn + R * math.cos(a), ce + R * math.sin(a)
+        vn, ve = -R * w * math.sin(a), R * w * math.cos(a)
+        yaw = math.atan2(ve, vn) if v > 0 else a + turn * math.pi / 2.0
+        return RoverState(n, e, yaw, vn, ve, w)
+
+
+def path_from_scenario(sc) -> RoverPath:
+    return RoverPath(sc.rover_path, sc.rover_speed, sc.rover_radius, sc.rover_center_north, sc.rover_center_east, sc.rover_phase_deg)

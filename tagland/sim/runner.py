@@ -1,0 +1,277 @@
+"""Lockstep runner: one flight of a scenario, far faster than real time, deterministic for a seed.
+
+    simulate(scenario, out_dir=None, *, video=True, progress=None) -> summary dict
+
+Built on `tagland.sim.world.SimWorld` (the same simulator `tagland sim --mavlink` serves):
+- physics at `PHYSICS_HZ` (500 Hz): rover, autopilot cascade, motors, rigid body, contacts;
+- camera frames at 30 Hz: the gimbal camera's pose is captured at each frame time;
+- the pilot at 10 Hz (every 0.1 s, the paper's loop): it processes the latest frame captured at
+  least `scenario.latency` s before (rendered, detected by the tracking detector, turned into an
+  Observation), steps the real Pilot, and the setpoint goes to the autopilot with `apply_setpoint`.
+  Frames between pilot steps are rendered only for the video; a separate overlay detector
+  annotates them, so the flight is identical with and without video.
+- `scenario.dropout`: the probability that a pilot frame's detections are lost.
+Randomness (image noise, dropouts, gusts, estimator bias, ground texture) comes from the seed.
+
+With `out_dir`, everything is written into a temporary directory beside it and renamed into
+place at the end: summary.json, telemetry.csv, fig9_plan.png, fig10_height.png,
+fig11_attitude.png, onboard.mp4 (if video).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import shutil
+import time
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from tagland import __version__
+from tagland.errors import UserError
+from tagland.sim.gimbal_camera import FRAME_RATE_HZ
+from tagland.sim.outcome import Judge
+from tagland.sim.telemetry import Telemetry
+from tagland.sim.world import SimWorld
+
+PHYSICS_HZ = 500.0
+PILOT_PERIOD_S = 0.1
+TELEMETRY_HZ = 50.0
+
+
+def _make_detector(board):
+    try:
+        from tagland.vision.tracking import TrackingDetector
+    except ImportError:  # the tracking detector has not landed: full-frame detection each time
+        from tagland.vision.detector import TagDetector
+
+        full = TagDetector(board, decimate=1.0, refine_edges=False)
+        return lambda gray, t: full.detect(gray)
+    trk = TrackingDetector(board)
+    return trk.detect
+
+
+def check_out_dir(out_dir: Path) -> None:
+    """Fail before anything runs if `out_dir` cannot be created (UserError naming it)."""
+    out_dir = Path(out_dir)
+    if out_dir.exists() and (not out_dir.is_dir() or any(out_dir.iterdir())):
+        raise UserError(f"--out {out_dir}: exists and is not an empty directory")
+    parent = out_dir.parent
+    probe = parent
+    while not probe.exists():
+        probe = probe.parent
+    if not probe.is_dir() or not os.access(probe, os.W_OK | os.X_OK):
+        raise UserError(f"--out {out_dir}: cannot write in {probe}")
+
+
+class _Frames:
+    """30 Hz frame clock: poses captured at frame times, rendered on demand (once each)."""
+
+    def __init__(self, world: SimWorld, seed: int, keep: int = 64):
+        self.world, self.seed, self.keep = world, seed, keep
+        self.period = 1.0 / FRAME_RATE_HZ
+        self.next_index = 0
+        self.poses: dict[int, tuple] = {}
+        self.images: dict[int, np.ndarray] = {}
+
+    def capture_due(self, t: float) -> int | None:
+        if t + 1e-9 >= self.next_index * self.period:
+            k = self.next_index
+            self.poses[k] = (t, *self.world.camera_pose(), self.world.deck_pose())
+            self.next_index += 1
+            for old in [i for i in self.poses if i < k - self.keep]:
+                self.poses.pop(old, None)
+                self.images.pop(old, None)
+            return k
+        return None
+
+    def latest_before(self, t: float) -> int | None:
+        ks = [k for k, p in self.poses.items() if p[0] <= t + 1e-9]
+        return max(ks) if ks else None
+
+    def image(self, k: int) -> np.ndarray:
+        if k not in self.images:
+            _, pos, R, deck = self.poses[k]
+            rng = np.random.default_rng([self.seed, 1, k])  # same noise whether or not a video is made
+            self.images[k] = self.world.render_at(pos, R, deck, rng=rng)
+        return self.images[k]
+
+
+def simulate(scenario, out_dir: Path | None = None, *, video: bool = True,
+             progress: Callable[[float], None] | None = None) -> dict:
+    from tagland.config.pilot import pilot_config
+    from tagland.control.pilot import Pilot
+    from tagland.vehicles.autopilot import apply_setpoint
+    from tagland.vision.observe import build_observation
+
+    wall0 = time.perf_counter()
+    sc = scenario
+    pcfg = pilot_config(sc.controller, sc.profile)
+    out_dir = Path(out_dir) if out_dir is not None else None
+    tmp = None
+    if out_dir is not None:
+        check_out_dir(out_dir)
+        out_dir.parent.mkdir(parents=True, exist_ok=True)
+        tmp = out_dir.parent / f".{out_dir.name}.partial-{os.getpid()}"
+        shutil.rmtree(tmp, ignore_errors=True)
+        tmp.mkdir()
+    try:
+        summary, telem, writer_frames = _fly(sc, pcfg, Pilot, apply_setpoint, build_observation, tmp if video else None,
+                                             progress)
+        summary["wall_time_s"] = round(time.perf_counter() - wall0, 3)
+        summary["real_time_factor"] = round(summary["sim_time_s"] / max(summary["wall_time_s"], 1e-9), 2)
+        if tmp is not None:
+            from tagland.sim.figures import write_figures
+
+            telem.write_csv(tmp / "telemetry.csv")
+            write_figures(telem, tmp, summary)
+            summary["files"] = sorted(p.name for p in tmp.iterdir()) + ["summary.json"]
+            (tmp / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+            if out_dir.exists():
+                out_dir.rmdir()  # checked empty before the run
+            tmp.rename(out_dir)
+            tmp = None
+        return summary
+    finally:
+        if tmp is not None:
+            shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _fly(sc, pcfg, Pilot, apply_setpoint, build_observation, video_dir: Path | None, progress):
+    world = SimWorld(sc, physics_hz=PHYSICS_HZ)
+    fc = world.autopilot
+    world.render_at(*world.camera_pose(), world.deck_pose())  # build the renderer (camera, board)
+    camera, board = world.camera, world.board
+    pilot = Pilot(pcfg)
+    detect = _make_detector(board)
+    frames = _Frames(world, sc.seed)
+    telem = Telemetry()
+    judge = Judge()
+    drop_rng = np.random.default_rng([sc.seed, 2])
+    writer = overlay = None
+    if video_dir is not None:
+        from tagland.sim.video import VideoWriter
+
+        writer = VideoWriter(video_dir / "onboard.mp4", camera.width, camera.height, FRAME_RATE_HZ)
+        overlay = _Overlay(board, camera)
+
+    dt = world.dt
+    pilot_every = round(PILOT_PERIOD_S / dt)
+    telem_every = round(1.0 / (TELEMETRY_HZ * dt))
+    prog_every = round(0.5 / dt)
+    n_max = math.ceil(sc.max_duration / dt)
+    sp = None
+    status = pilot.status
+    first_detection = None
+    pilot_dets: dict[int, list] = {}
+    verdict = None
+    for n in range(n_max + 1):
+        t = world.time
+        k = frames.capture_due(t)
+        if n % pilot_every == 0:
+            kf = frames.latest_before(t - sc.latency)
+            dets, cap = [], None
+            if kf is not None:
+                cap = frames.poses[kf][0]
+                dets = detect(frames.image(kf), cap)
+                if sc.dropout > 0.0 and drop_rng.random() < sc.dropout:
+                    dets = []
+                pilot_dets[kf] = dets
+                if dets and first_detection is None:
+                    first_detection = cap
+            obs = build_observation(dets, fc.state(), cap, camera, board)
+            sp = pilot.step(obs, t)
+            status = pilot.status
+            apply_setpoint(fc, sp, t)
+        if writer is not None and k is not None:
+            dets = pilot_dets.get(k)
+            writer.write(overlay.frame(frames.image(k), dets, k / FRAME_RATE_HZ, status, fc))
+        tr = world.truth()
+        if n % telem_every == 0:
+            telem.record(tr, fc, sp, status)
+        verdict = judge.update(tr, fc.armed, status.state, first_detection is not None)
+        if verdict is not None:
+            telem.record(tr, fc, sp, status)
+            break
+        if progress is not None and n % prog_every == 0:
+            progress(min(1.0, t / sc.max_duration))
+        if n < n_max:
+            world.step_physics()
+    if verdict is None:
+        verdict = judge.at_time_limit(status.state, first_detection is not None)
+    if writer is not None:
+        writer.close()
+    if progress is not None:
+        progress(1.0)
+    return _summary(sc, pcfg, world, judge, verdict, first_detection, pilot, fc), telem, writer
+
+
+def _summary(sc, pcfg, world, judge, verdict, first_detection, pilot, fc) -> dict:
+    td = judge.touchdown
+    td_t = td["t"] if td else None
+    on_deck = verdict.outcome == "landed"
+    return {
+        "outcome": verdict.outcome,
+        "outcome_reason": verdict.reason,
+        "landed_on_deck": on_deck,
+        "touchdown_offset_m": round(td["offset"], 4) if td else None,
+        "touchdown_offset_deck_xy_m": [round(v, 4) for v in td["offset_xy"]] if td else None,
+        "touchdown_on_deck": td["on_deck"] if td else None,
+        "touchdown_vertical_speed_m_s": round(td["vertical_speed"], 3) if td else None,
+        "rest_offset_m": round(judge.rest["offset"], 4) if judge.rest else None,
+        "touchdown_time_s": round(td_t, 3) if td_t is not None else None,
+        "first_detection_s": round(first_detection, 3) if first_detection is not None else None,
+        "time_to_land_s": round(td_t - first_detection, 3) if td_t is not None and first_detection is not None else None,
+        "flight_time_s": round((td_t if td_t is not None else world.time) - (judge.takeoff_t or 0.0), 3),
+        "max_tilt_deg": round(judge.max_tilt, 2),
+        "sim_time_s": round(world.time, 3),
+        "seed": sc.seed,
+        "scenario": sc.model_dump(),
+        "pilot": pcfg.model_dump(),
+        "pilot_transitions": [
+            {"t": round(tr.t, 3), "from": tr.source, "to": tr.target, "reason": tr.reason}
+            for tr in pilot.status.transitions
+        ],
+        "autopilot_events": [{"t": t, "event": e} for t, e in fc.events],
+        "physics_hz": PHYSICS_HZ,
+        "camera_hz": FRAME_RATE_HZ,
+        "pilot_hz": 1.0 / PILOT_PERIOD_S,
+        "version": __version__,
+    }
+
+
+class _Overlay:
+    """Figure 4 overlay on every video frame; frames the pilot did not use get their own detection."""
+
+    def __init__(self, board, camera):
+        self.detect = _make_detector(board)
+
+    def frame(self, gray, dets, t, status, fc):
+        import cv2
+
+        if dets is None:
+            dets = self.detect(gray, t)
+        bgr = cv2.cvtColor(gray, cv2.COLOR_GRAY2BGR)
+        hud = _hud(t, status, fc)
+        try:
+            from tagland.vision.overlay import draw_overlay
+        except ImportError:
+            cv2.putText(bgr, hud, (6, 16), cv2.FONT_HERSHEY_SIMPLEX, 0.4, (0, 255, 255), 1, cv2.LINE_AA)
+            return bgr
+        return draw_overlay(bgr, dets, grid_n=11, cell=status.cell, hud=hud)
+
+
+def _hud(t, status, fc) -> str:
+    parts = [f"t {t:5.1f}s", status.state, fc.mode.value]
+    if status.cell is not None:
+        parts.append(f"cell {status.cell[0]},{status.cell[1]}")
+    if status.command_pitch_deg is not None:
+        parts.append(f"p {status.command_pitch_deg:+.0f} r {status.command_roll_deg:+.0f}")
+    if status.pixel_width is not None:
+        parts.append(f"Pw {status.pixel_width:.0f}px")
+    if status.height_estimate_m is not None:
+        parts.append(f"h {status.height_estimate_m:.1f}m")
+    return "  ".join(parts)
