@@ -96,6 +96,8 @@ class Pilot:
         return self._t
 
     def _take_frame(self, obs: Observation, t: float) -> None:
+        if not isinstance(obs, Observation):
+            return
         size = safety.image_size(obs)
         if size is None or not safety.fresh_frame(obs, t, self._last_capture, self.config):
             return
