@@ -21,6 +21,7 @@ COMMAND_MODULES = [
     "tagland.cli.grid",
     "tagland.cli.info",
     "tagland.cli.batch",
+    "tagland.cli.detect",
 ]
 
 app = typer.Typer(
