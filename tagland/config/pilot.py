@@ -124,7 +124,8 @@ class ThrustConfig(StrictModel):
         0.2, ge=0.0, le=5.0, description="Thrust per m/s of vertical-speed error (PX4: 4 m/s^2 per m/s x 0.5/g)."
     )
     ki_per_m: float = Field(
-        0.05, ge=0.0, le=5.0, description="Hover-estimate adaptation per m of integrated speed error (slow)."
+        0.1, ge=0.0, le=5.0, description="Hover-estimate adaptation per m of integrated speed error: a slow "
+        "integrator, time constant kp/ki = 2 s (PX4: MPC_Z_VEL_I_ACC 2 m/s^2 per m x 0.5/g)."
     )
     min_thrust: float = Field(0.1, ge=0.0, lt=1.0, description="Thrust floor (keeps the rotors spinning).")
     max_thrust: float = Field(0.9, gt=0.0, le=1.0, description="Thrust ceiling.")
