@@ -23,6 +23,7 @@ COMMAND_MODULES = [
     "tagland.cli.batch",
     "tagland.cli.detect",
     "tagland.cli.board",
+    "tagland.cli.bench",
 ]
 
 app = typer.Typer(
