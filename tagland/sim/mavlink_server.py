@@ -74,6 +74,8 @@ class MavlinkServer:
             "MIS_TAKEOFF_ALT": (float(takeoff_altitude_m), PARAM_REAL32),
             "COM_OF_LOSS_T": (float(offboard_loss_timeout_s), PARAM_REAL32),
             "COM_OBL_RC_ACT": (0.0, PARAM_INT32),
+            # the autopilot's hover thrust, so a companion can seed its vertical-speed loop as on PX4
+            "MPC_THR_HOVER": (float(getattr(autopilot, "hover", 0.5)), PARAM_REAL32),
         }
         self.links: list[Link] = [open_link("--mavlink", mavlink_url)]
         if gcs_url is not None:
@@ -82,6 +84,9 @@ class MavlinkServer:
         self.failsafes: list[FailsafeEvent] = []
         self.attitude_targets = 0
         self._pending_text: list[tuple[int, str]] = []
+        self._prev_mode: FlightMode | None = None
+        self._mode_cmd_t = -1.0  # vehicle time of the last mode change a client asked for
+        self._last_check_t = 0.0
 
     # ---- the loop ---------------------------------------------------------------------------
 
@@ -117,16 +122,30 @@ class MavlinkServer:
     # ---- PX4 offboard-loss failsafe ---------------------------------------------------------
 
     def _check_offboard_loss(self, t: float) -> None:
-        if self.autopilot.state().mode != FlightMode.OFFBOARD:
-            return
+        """PX4's offboard-loss failsafe. An autopilot that runs its own (the simulator's does, on
+        COM_OF_LOSS_T) may act first: a switch out of OFFBOARD that no client asked for while
+        setpoints were overdue is reported as the same failsafe."""
+        mode = self.autopilot.state().mode
         timeout = self.params["COM_OF_LOSS_T"][0]
-        if self.last_target_t is not None and t - self.last_target_t <= timeout:
-            return
-        action = OBL_ACTIONS.get(int(self.params["COM_OBL_RC_ACT"][0]), FlightMode.HOLD)
-        (self.autopilot.land if action == FlightMode.LAND else self.autopilot.hold)()
+        overdue = self.last_target_t is None or t - self.last_target_t > timeout
+        if mode == FlightMode.OFFBOARD and overdue:
+            action = OBL_ACTIONS.get(int(self.params["COM_OBL_RC_ACT"][0]), FlightMode.HOLD)
+            (self.autopilot.land if action == FlightMode.LAND else self.autopilot.hold)()
+            self._failsafe(t, timeout, action)
+        elif (
+            self._prev_mode == FlightMode.OFFBOARD
+            and mode != FlightMode.OFFBOARD
+            and self._mode_cmd_t < self._last_check_t
+            and (self.last_target_t is None or t - self.last_target_t > 0.9 * timeout)
+        ):
+            self._failsafe(t, timeout, mode)
+        self._prev_mode = self.autopilot.state().mode
+        self._last_check_t = t
+
+    def _failsafe(self, t: float, timeout: float, action: FlightMode) -> None:
         reason = f"offboard lost: no setpoint for {timeout:.1f} s"
         self.failsafes.append(FailsafeEvent(t, reason, action))
-        self.say(f"Failsafe activated: {reason}, {action.value}")
+        self.say(f"Failsafe: offboard lost ({timeout:.1f} s): {action.value}")
 
     # ---- incoming messages ------------------------------------------------------------------
 
@@ -173,6 +192,8 @@ class MavlinkServer:
 
     def _command(self, link: Link, msg, t: float) -> int:
         cmd = msg.command
+        if cmd in (CMD_COMPONENT_ARM_DISARM, CMD_NAV_TAKEOFF, CMD_NAV_LAND, CMD_DO_SET_MODE, CMD_NAV_RETURN_TO_LAUNCH):
+            self._mode_cmd_t = t
         p = [msg.param1, msg.param2, msg.param3, msg.param4]
         ap = self.autopilot
         if cmd == CMD_COMPONENT_ARM_DISARM:

@@ -1,0 +1,251 @@
+"""`tagland sim --mavlink URL`: the simulator in real time, served as a PX4 vehicle.
+
+One thread, one loop: physics is advanced to the wall clock (sim time = wall time since start),
+the MAVLink server handles what arrived and sends what is due, the onboard camera is rendered
+at 30 Hz and published as an MJPEG stream (`--camera-url`), the truth is logged at 10 Hz.
+Nothing of the pilot runs here: a companion (`tagland fly`) flies it over MAVLink.
+
+The run ends when the vehicle has flown and is disarmed on the ground or the deck (outcome
+`landed` / `missed`), when the body hits something hard (`crashed`), after the scenario's
+`max_duration` (`timeout`), or on Ctrl-C / SIGTERM (`interrupted`). Outputs (`--out DIR`):
+`summary.json` and `telemetry.csv`, written to a hidden temp dir and renamed into place.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+import shutil
+import signal
+import sys
+import tempfile
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from tagland.errors import UserError
+from tagland.sim.mavlink_link import parse_link_url
+from tagland.sim.mavlink_telemetry import Kinematics
+
+CAMERA_HZ = 30.0
+LOG_HZ = 10.0
+LOOP_SLEEP_S = 0.002
+LINGER_S = 1.5  # keep serving this long after the verdict, so the companion sees the disarm
+COLUMNS = [
+    "t", "north", "east", "down", "v_north", "v_east", "v_down", "roll_deg", "pitch_deg", "yaw_deg",
+    "rover_north", "rover_east", "rover_yaw_deg", "deck_x", "deck_y", "height_above_deck", "mode", "armed",
+    "landed", "target_roll_deg", "target_pitch_deg", "target_yaw_deg", "target_thrust", "gear_on_deck",
+    "gear_on_ground",
+]
+
+
+class _Stop(Exception):
+    pass
+
+
+def _check_out_dir(out_dir: str | Path | None) -> Path | None:
+    if out_dir is None:
+        return None
+    out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise UserError(f"--out {out}: exists and is not a directory")
+    parent = out if out.exists() else out.parent
+    if not parent.exists() or not os.access(parent, os.W_OK):
+        raise UserError(f"--out {out}: cannot write there")
+    return out
+
+
+def kinematics_of(world, home_ned: np.ndarray) -> Kinematics:
+    tr = world.truth()
+    n, e, d = (tr.pos_ned - home_ned).tolist()
+    r, p, y = tr.euler
+    return Kinematics((n, e, d), tuple(float(v) for v in tr.vel_ned), r, p, y, tuple(float(v) for v in tr.omega_frd))
+
+
+def serve(
+    scenario,
+    mavlink_url: str,
+    gcs_url: str | None = None,
+    camera_url: str | None = None,
+    out_dir: str | Path | None = None,
+    progress: Callable[[str], None] | None = None,
+    world_factory: Callable | None = None,
+) -> dict:
+    """Run the scenario in real time as a MAVLink vehicle until it ends; return the summary.
+
+    Every URL and the output directory are checked before the world is built (bad input ->
+    UserError, nothing written).
+    """
+    from tagland import __version__
+    from tagland.sim.camera_stream import CameraStreamServer
+    from tagland.sim.mavlink_server import MavlinkServer
+    from tagland.sim.outcome import Judge, Verdict
+
+    link = parse_link_url(mavlink_url, "--mavlink")
+    gcs = parse_link_url(gcs_url, "--gcs") if gcs_url else None
+    out = _check_out_dir(out_dir)
+    say = progress or (lambda s: print(s, file=sys.stderr, flush=True))
+
+    if world_factory is None:
+        from tagland.sim.world import SimWorld as world_factory  # noqa: N813
+    world = world_factory(scenario)
+    ap = world.autopilot
+    home = world.truth().pos_ned.copy()
+
+    def home_now() -> np.ndarray:
+        h = getattr(ap, "home", None)
+        return np.asarray(h, dtype=float) if ap.state().armed and h is not None else home
+
+    server = MavlinkServer(ap, lambda: kinematics_of(world, home_now()), link, gcs)
+    camera = None
+    try:
+        camera = CameraStreamServer(camera_url) if camera_url else None
+    except UserError:
+        server.close()
+        raise
+    rng = np.random.default_rng(scenario.seed)
+    tmp = Path(tempfile.mkdtemp(prefix=".sim-mavlink-", dir=out.parent if out and not out.exists() else out)) if out else None
+    rows: list[list] = []
+    say(
+        f"tagland sim: serving a PX4 vehicle on {link}" + (f", GCS on {gcs}" if gcs else "")
+        + (f", camera at {camera.url}" if camera else "") + "; waiting for a companion (Ctrl-C to stop)"
+    )
+
+    def on_term(signum, frame):  # SIGTERM ends the run like Ctrl-C, outputs still written
+        raise _Stop()
+
+    old_term = signal.signal(signal.SIGTERM, on_term) if _main_thread() else None
+    judge = Judge()
+    verdict, ended_at, offboard_t = None, None, None
+    t_wall0 = time.monotonic()
+    next_frame, next_log = 0.0, 0.0
+    try:
+        while True:
+            world.advance(time.monotonic() - t_wall0)
+            t = world.time
+            server.step(t)
+            vs = ap.state()
+            tr = world.truth()
+            if vs.mode.value == "offboard" and offboard_t is None:
+                offboard_t = t
+            had_touchdown = judge.touchdown is not None
+            if verdict is None:
+                verdict = judge.update(tr, vs.armed, "unknown", False)
+                if verdict is not None:
+                    ended_at = t
+                    say(f"tagland sim: {verdict.outcome} ({verdict.reason}) at t={t:.1f} s")
+            if judge.touchdown is not None and not had_touchdown:
+                td = judge.touchdown
+                say(f"tagland sim: touchdown at t={td['t']:.1f} s on the {'deck' if td['on_deck'] else 'ground'}, "
+                    f"offset {td['offset']:.2f} m from the board centre")
+            if camera is not None and t >= next_frame:
+                camera.publish(world.render_camera(rng))
+                next_frame = max(next_frame + 1.0 / CAMERA_HZ, t)
+            if t >= next_log:
+                rows.append(_row(tr, vs, ap))
+                next_log += 1.0 / LOG_HZ
+            if ended_at is not None and t - ended_at > LINGER_S:  # let the companion see the end
+                break
+            if t >= scenario.max_duration:
+                verdict = verdict or judge.at_time_limit("unknown", False)
+                break
+            time.sleep(LOOP_SLEEP_S)
+    except (KeyboardInterrupt, _Stop):
+        verdict = verdict or Verdict("interrupted", "stopped by Ctrl-C / SIGTERM")
+    finally:
+        if old_term is not None:
+            signal.signal(signal.SIGTERM, old_term)
+        server.close()
+        if camera is not None:
+            camera.close()
+    wall = time.monotonic() - t_wall0
+    td = judge.touchdown
+    summary = {
+        "outcome": verdict.outcome,
+        "reason": verdict.reason,
+        "landed_on_deck": verdict.outcome == "landed",
+        "touchdown_offset_m": td["offset"] if td else None,
+        "touchdown_t_s": td["t"] if td else None,
+        "offboard_to_touchdown_s": (td["t"] - offboard_t) if td and offboard_t is not None else None,
+        "max_tilt_deg": judge.max_tilt,
+        "sim_time_s": world.time,
+        "wall_time_s": wall,
+        "real_time_factor": world.time / wall if wall > 0 else None,
+        "failsafes": [{"t": f.t, "reason": f.reason, "action": f.action.value} for f in server.failsafes],
+        "setpoints_received": server.attitude_targets,
+        "mavlink_url": str(link),
+        "gcs_url": str(gcs) if gcs else None,
+        "camera_url": camera.url if camera else None,
+        "seed": scenario.seed,
+        "scenario": scenario.model_dump(),
+        "version": __version__,
+    }
+    if tmp is not None:
+        _write(tmp, summary, rows, out)
+    return summary
+
+
+def _main_thread() -> bool:
+    import threading
+
+    return threading.current_thread() is threading.main_thread()
+
+
+def _row(tr, vs, ap) -> list:
+    tgt = getattr(ap, "_target", None) or (math.nan,) * 4
+    dx, dy = tr.offset_in_deck_frame()
+    deg = math.degrees
+    return [
+        round(tr.t, 4), *(round(float(v), 4) for v in tr.pos_ned), *(round(float(v), 4) for v in tr.vel_ned),
+        *(round(deg(a), 3) for a in tr.euler), round(tr.rover.north, 4), round(tr.rover.east, 4),
+        round(deg(tr.rover.yaw), 3), round(dx, 4), round(dy, 4), round(tr.height_above_deck, 4), vs.mode.value,
+        int(vs.armed), int(vs.landed), round(deg(tgt[0]), 3), round(deg(tgt[1]), 3), round(deg(tgt[2]), 3),
+        round(tgt[3], 4), int(tr.gear_on_deck), int(tr.gear_on_ground),
+    ]
+
+
+def _write(tmp: Path, summary: dict, rows: list, out: Path) -> None:
+    with open(tmp / "telemetry.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(COLUMNS)
+        w.writerows(rows)
+    (tmp / "summary.json").write_text(json.dumps(summary, indent=2, default=str) + "\n")
+    out.mkdir(parents=True, exist_ok=True)
+    for name in ("telemetry.csv", "summary.json"):
+        os.replace(tmp / name, out / name)
+    shutil.rmtree(tmp, ignore_errors=True)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """`python -m tagland.sim.mavlink_vehicle --mavlink URL [--gcs URL] [--camera-url URL] [--out DIR]`
+    (the same as `tagland sim --mavlink ...` with the default scenario; for tests and debugging)."""
+    import argparse
+
+    from tagland.config.scenario import ScenarioConfig
+
+    ap = argparse.ArgumentParser(description=main.__doc__)
+    ap.add_argument("--mavlink", required=True)
+    ap.add_argument("--gcs")
+    ap.add_argument("--camera-url")
+    ap.add_argument("--out")
+    ap.add_argument("--max-duration", type=float, default=None)
+    ap.add_argument("--seed", type=int, default=0)
+    a = ap.parse_args(argv)
+    kw = {"seed": a.seed}
+    if a.max_duration:
+        kw["max_duration"] = a.max_duration
+    try:
+        s = serve(ScenarioConfig(**kw), a.mavlink, a.gcs, a.camera_url, a.out)
+    except UserError as exc:
+        print(f"tagland: error: {exc}", file=sys.stderr)
+        return 2
+    print(json.dumps({k: s[k] for k in ("outcome", "reason", "landed_on_deck", "touchdown_offset_m", "sim_time_s")}))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
