@@ -92,7 +92,8 @@ def batch(
                 stats = execution.run_trials(todo, trial_fn, pool, on_result,
                                              execution.ChunkSizer(cfg.chunk_size, cfg.task_seconds))
         except KeyboardInterrupt:
-            print(f"tagland: interrupted: {out / store.TRIALS_CSV} holds {len(st.done)}/{len(all_trials)} trials; "
+            held = len({r["trial_id"] for r in store.read_rows(out)} & {t.trial_id for t in all_trials})
+            print(f"tagland: interrupted: {out / store.TRIALS_CSV} holds {held}/{len(all_trials)} trials; "
                   "rerun the same command to resume", file=sys.stderr)
             raise typer.Exit(130)
         elapsed = time.monotonic() - t0

@@ -132,7 +132,7 @@ def test_rerun_resumes_and_more_trials_extend(tmp_path, fake, capsys):
 
 def _run_and_kill(out, trials, sig, wait_rows):
     cmd = [sys.executable, str(FAKE_CLI), "slow", "batch", "--out", str(out), "--trials", str(trials),
-           "--compare", "profile=linear,table", "--set", "max_duration=60", "-j", "2", "--no-progress"]
+           "--compare", "profile=linear,table", "--set", "max_duration=100", "-j", "2", "--chunk-size", "2", "--no-progress"]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
     deadline = time.monotonic() + 60
     try:
@@ -156,19 +156,20 @@ def _run_and_kill(out, trials, sig, wait_rows):
 @pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGINT])
 def test_kill_and_resume_loses_nothing_and_duplicates_nothing(tmp_path, sig):
     out = tmp_path / "k"
-    trials = 40  # 80 trials of 60 ms on 2 workers: ~2.5 s in all
+    trials = 40  # 80 trials of 100 ms on 2 workers, 2 per task: ~4 s in all, rows arriving steadily
     rc, err, cmd = _run_and_kill(out, trials, sig, wait_rows=10)
     before = (out / "trials.csv").read_text()
     n_before = len(_ids(out))
     assert 10 <= n_before < 2 * trials, "the kill came too late to test anything"
     if sig == signal.SIGINT:
-        assert rc == 130 and err.strip().count("\n") == 0 and "rerun the same command to resume" in err
+        assert rc == 130 and err.strip().count("\n") == 0 and "rerun the same command to resume" in err, err
+        assert f"holds {n_before}/{2 * trials} trials" in err
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     after = (out / "trials.csv").read_text()
     assert after.startswith(before.rsplit("\n", 1)[0])  # finished rows untouched (a cut last line aside)
     ids = _ids(out)
-    plan = build_plan(BatchConfig(trials=trials), compare_flags=["profile=linear,table"], set_flags=["max_duration=60"])
+    plan = build_plan(BatchConfig(trials=trials), compare_flags=["profile=linear,table"], set_flags=["max_duration=100"])
     assert len(ids) == len(set(ids)) == 2 * trials
     assert set(ids) == {t.trial_id for t in plan.trials()}
     rows = {r["trial_id"]: r for r in csv.DictReader(open(out / "trials.csv", newline=""))}
