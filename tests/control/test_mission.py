@@ -191,7 +191,7 @@ def test_yaw_is_zero_for_the_paper_and_held_for_tagland():
         assert p.step(obs(1.1, tag(5.0), vehicle=later), 1.1).yaw == yaw
 
 
-def test_damping_opposes_the_targets_image_motion():
+def test_damping_follows_the_targets_relative_motion():
     cfg = PRESETS["tagland"]
     p = Pilot(cfg)
     p.step(blind(0.0), 0.0)
