@@ -102,3 +102,9 @@ def test_missing_calibration_file(tmp_path):
         load_calibration(tmp_path / "missing.yaml")
     with pytest.raises(UserError, match="directory"):
         load_calibration(tmp_path)
+
+
+def test_scaled_camera_keeps_the_field_of_view():
+    c = default_camera().scaled(1280, 960)
+    assert c.fx == pytest.approx(2 * default_camera().fx) and (c.cx, c.cy) == (639.5, 479.5)
+    assert c.hfov_rad == pytest.approx(2.0)

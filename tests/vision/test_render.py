@@ -88,3 +88,25 @@ def test_ground_alone_gives_no_detection(camera, board, seed):
         img = r.render(cam, nadir_rotation(rng.uniform(-3, 3)), (cam[0] + 500.0, 0.0, -0.5, 0.0),
                        rng=rng, noise_std=3.0 * (k % 2))
         assert det.detect(img) == []
+
+
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+
+@settings(max_examples=25, deadline=None)
+@given(height=st.floats(0.8, 6.0), deck_yaw=st.floats(-np.pi, np.pi), cam_yaw=st.floats(-np.pi, np.pi),
+       dn=st.floats(-0.3, 0.3), de=st.floats(-0.3, 0.3))
+def test_property_every_detection_sits_on_its_projected_corners(renderer, camera, board, height, deck_yaw, cam_yaw,
+                                                                dn, de):
+    """Whatever the headings, each detected tag's TL, TR, BR, BL land on the board's projected corners."""
+    cam = np.array([dn * height, de * height, -0.5 - height])
+    R = nadir_rotation(cam_yaw)
+    deck = (0.0, 0.0, -0.5, deck_yaw)
+    dets = TagDetector(board, decimate=1.0).detect(renderer.render(cam, R, deck))
+    for d in dets:
+        expected = _project_board_corner(camera, cam, R, deck, d.tag_id, board)
+        assert np.max(np.abs(d.corners - expected)) < 0.5
+    big = _project_board_corner(camera, cam, R, deck, 0, board)
+    if np.all((big > 2) & (big < [637, 477])):
+        assert 0 in [d.tag_id for d in dets]  # the large tag is found whenever it is fully in view
