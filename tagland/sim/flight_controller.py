@@ -27,8 +27,9 @@ MPC_LAND_SPEED 0.7 m/s, detect touchdown, disarm after COM_DISARM_LAND 2 s). Off
 target arrives for COM_OF_LOSS_T (1 s), fail safe to `offboard_loss_action` (hold or land).
 
 Land detector after PX4's MulticopterLandDetector: ground contact (no vertical motion, horizontal
-speed < LNDMC_XY_VEL_MAX 1.5 m/s, while descending or at low thrust) for 0.35 s, then maybe-landed
-(low thrust, rates < LNDMC_ROT_MAX 20 deg/s) for 0.25 s, then landed after 0.3 s more.
+speed < LNDMC_XY_VEL_MAX 1.5 m/s, while in LAND or below 60 % of the min..hover thrust range) for
+0.35 s, then maybe-landed (below 30 % of that range, rates < LNDMC_ROT_MAX 20 deg/s) for 0.25 s,
+then landed after 0.3 s more; disarm COM_DISARM_LAND later. It runs in every mode, as in PX4.
 
 State estimate: truth plus a constant attitude bias drawn from the seed (std 0.3 deg on roll and
 pitch, an EKF/IMU-alignment error), so that runs with different seeds differ like SITL runs do.
@@ -44,6 +45,8 @@ import numpy as np
 
 from tagland.sim.hexacopter import HexacopterParams
 from tagland.types import FlightMode, VehicleState
+
+POSITION_HZ = 100.0
 
 
 @dataclass(frozen=True)
@@ -140,15 +143,22 @@ class FlightController:
         self._yaw_sp = 0.0
         self._takeoff_alt = 0.0
         self._vel_int = np.zeros(3)
-        self._rate_int = np.zeros(3)
         self._collective = 0.0
-        self._att_sp = (0.0, 0.0, 0.0)
         self._est: Kinematics | None = None
         self._gc_t = self._ml_t = self._ld_t = 0.0  # land detector timers
         self.ground_contact = False
         self._landed_at = None
         self._takeoff_t = -1e9
         self.events: list[tuple[float, str]] = []
+        self._alloc_f = self.alloc.tolist()
+        self._J_f = self.J.tolist()
+        self._rate_max = [math.radians(v) for v in self.c.rate_max_deg]
+        self._rate_i_f = [0.0, 0.0, 0.0]
+        self._target_R = self._target_R_key = None
+        self._pos_due = 0.0
+        self._pos_out = None
+        self._pos_mode = None
+        self._R_sp = np.eye(3)
 
     # ---- Autopilot protocol ----------------------------------------------------------------
     def state(self) -> VehicleState:
@@ -166,7 +176,7 @@ class FlightController:
             self.armed = True
             if self._est is not None and self.landed:
                 self.home = self._est.pos.copy()  # PX4 sets home where it arms
-            self._rate_int[:] = 0.0
+            self._rate_i_f = [0.0, 0.0, 0.0]
             self._vel_int[:] = 0.0
             self._log("armed")
         return True
@@ -217,33 +227,44 @@ class FlightController:
         return True
 
     # ---- the cascade -----------------------------------------------------------------------
-    def update(self, t: float, kin: Kinematics) -> np.ndarray:
-        """One control step at time t. Returns the six motor commands in 0..1 (0 when disarmed)."""
+    def update(self, t: float, kin: Kinematics) -> list[float]:
+        """One control step at time t. Returns the six motor commands in 0..1 (0 when disarmed).
+
+        Attitude and rate control run every call (the physics rate); position control at
+        `POSITION_HZ`, as PX4 runs mc_pos_control on each local-position estimate.
+        """
         self.now = t
         est = Kinematics(kin.pos, kin.vel, kin.R @ self.R_bias, kin.omega)
         self._est = est
         if not self.armed:
             self._collective = 0.0
-            return np.zeros(6)
+            self._pos_due = 0.0
+            return [0.0] * 6
         if self.mode == FlightMode.OFFBOARD and t - self._target_t > self.c.offboard_loss_timeout:
             self._log("offboard lost")
             self.land() if self.c.offboard_loss_action == "land" else self._enter_hold()
 
         if self.mode == FlightMode.OFFBOARD:
             r, p, y, thrust = self._target
-            R_sp = euler_to_R(r, p, y)
-            collective = thrust
+            if self._target_R_key != self._target:
+                self._target_R, self._target_R_key = euler_to_R(r, p, y), self._target
+            R_sp, collective = self._target_R, thrust
+            self._pos_due = 0.0
         else:
-            R_sp, collective = self._position_control(est)
+            if t >= self._pos_due - 1e-9 or self._pos_out is None or self._pos_mode != self.mode:
+                self._pos_out = self._position_control(est)
+                self._pos_mode = self.mode
+                self._pos_due = t + 1.0 / POSITION_HZ
+            R_sp, collective = self._pos_out
         self._land_detector(est, collective)
         if self.ground_contact and self.mode == FlightMode.LAND:
             R_sp = euler_to_R(0.0, 0.0, self._yaw_sp)  # PX4 stops horizontal control on ground contact
         if self.landed:
             collective = 0.0
         self._collective = collective
-        self._att_sp = R_to_euler(R_sp)
-        torque = self._attitude_rate_control(est, R_sp)
-        return self._allocate(self.force_of_thrust(collective) if collective > 0 else 0.0, torque)
+        self._R_sp = R_sp
+        tx, ty, tz = self._attitude_rate_control(est, R_sp)
+        return self._allocate(self.force_of_thrust(collective) if collective > 0 else 0.0, tx, ty, tz)
 
     def _position_control(self, k: Kinematics) -> tuple[np.ndarray, float]:
         c, dt = self.c, self.dt
@@ -299,30 +320,55 @@ class FlightController:
         w = math.sqrt(max(force, 0.0) / (6.0 * self.p.motor_constant))
         return min(1.0, max(0.0, (w - self.p.idle_rot_velocity) / self.p.max_rot_velocity))
 
-    def _attitude_rate_control(self, k: Kinematics, R_sp: np.ndarray) -> np.ndarray:
+    def _attitude_rate_control(self, k: Kinematics, R_sp: np.ndarray) -> tuple[float, float, float]:
+        """Attitude P on the rotation error, then rate PI; returns the body torque (FRD, N m)."""
         c = self.c
-        E = R_sp.T @ k.R - k.R.T @ R_sp
-        e_R = 0.5 * np.array([E[2, 1], E[0, 2], E[1, 0]])
-        rate_max = np.radians(c.rate_max_deg)
-        rate_sp = np.clip(-np.array(c.att_p) * e_R, -rate_max, rate_max)
-        err = rate_sp - k.omega
-        if self.landed:
-            self._rate_int[:] = 0.0
-        else:
-            self._rate_int = np.clip(self._rate_int + np.array(c.rate_i) * err * self.dt, -c.rate_i_lim, c.rate_i_lim)
-        alpha = np.array(c.rate_p) * err + self._rate_int
-        return self.J @ alpha + _cross(k.omega, self.J @ k.omega)
+        a00, a01, a02, a10, a11, a12, a20, a21, a22 = R_sp.ravel().tolist()
+        b00, b01, b02, b10, b11, b12, b20, b21, b22 = k.R.ravel().tolist()
+        # M = R_sp^T R; the error is vee(M - M^T) / 2
+        m01 = a00 * b01 + a10 * b11 + a20 * b21
+        m02 = a00 * b02 + a10 * b12 + a20 * b22
+        m10 = a01 * b00 + a11 * b10 + a21 * b20
+        m12 = a01 * b02 + a11 * b12 + a21 * b22
+        m20 = a02 * b00 + a12 * b10 + a22 * b20
+        m21 = a02 * b01 + a12 * b11 + a22 * b21
+        e = (0.5 * (m21 - m12), 0.5 * (m02 - m20), 0.5 * (m10 - m01))
+        w = k.omega.tolist()
+        integ = self._rate_i_f
+        alpha = [0.0, 0.0, 0.0]
+        for i in range(3):
+            lim = self._rate_max[i]
+            rs = -c.att_p[i] * e[i]
+            rs = lim if rs > lim else (-lim if rs < -lim else rs)
+            err = rs - w[i]
+            if self.landed:
+                integ[i] = 0.0
+            else:
+                v = integ[i] + c.rate_i[i] * err * self.dt
+                integ[i] = c.rate_i_lim if v > c.rate_i_lim else (-c.rate_i_lim if v < -c.rate_i_lim else v)
+            alpha[i] = c.rate_p[i] * err + integ[i]
+        J = self._J_f
+        jw = [J[i][0] * w[0] + J[i][1] * w[1] + J[i][2] * w[2] for i in range(3)]
+        ja = [J[i][0] * alpha[0] + J[i][1] * alpha[1] + J[i][2] * alpha[2] for i in range(3)]
+        return (ja[0] + w[1] * jw[2] - w[2] * jw[1], ja[1] + w[2] * jw[0] - w[0] * jw[2], ja[2] + w[0] * jw[1] - w[1] * jw[0])
 
-    def _allocate(self, total_force: float, torque: np.ndarray) -> np.ndarray:
-        f = self.alloc[:, 0] * total_force + self.alloc[:, 1:] @ torque
-        hi, lo = f.max(), f.min()
-        if hi > self.f_max:
-            f -= min(hi - self.f_max, max(0.0, lo))  # give up collective before roll/pitch
+    def _allocate(self, total_force: float, tx: float, ty: float, tz: float) -> list[float]:
+        """Rotor forces by the least-squares allocation, desaturated, then motor commands 0..1."""
+        f = [a0 * total_force + a1 * tx + a2 * ty + a3 * tz for a0, a1, a2, a3 in self._alloc_f]
+        hi, lo, fmax = max(f), min(f), self.f_max
+        shift = 0.0
+        if hi > fmax:
+            shift = -min(hi - fmax, max(0.0, lo))  # give up collective before roll/pitch
         elif lo < 0.0:
-            f += min(-lo, self.f_max - hi)
-        f = np.clip(f, 0.0, self.f_max)
-        w = np.sqrt(f / self.p.motor_constant)
-        return np.clip((w - self.p.idle_rot_velocity) / self.p.max_rot_velocity, 0.0, 1.0)
+            shift = min(-lo, fmax - hi)
+        kf, w0, wmax = self.p.motor_constant, self.p.idle_rot_velocity, self.p.max_rot_velocity
+        out = []
+        for fi in f:
+            fi += shift
+            fi = 0.0 if fi < 0.0 else (fmax if fi > fmax else fi)
+            u = (math.sqrt(fi / kf) - w0) / wmax
+            out.append(0.0 if u < 0.0 else (1.0 if u > 1.0 else u))
+        return out
 
     # ---- land detector ---------------------------------------------------------------------
     def _land_detector(self, k: Kinematics, collective: float) -> None:
@@ -331,13 +377,15 @@ class FlightController:
             self.ground_contact = False
             self._gc_t = self._ml_t = self._ld_t = 0.0
             return
-        low_thrust = collective <= c.thr_min + 0.3 * (self.hover - c.thr_min)
+        low_thrust = collective <= c.thr_min + 0.6 * (self.hover - c.thr_min)  # PX4, hover estimate known
+        minimal_thrust = collective <= c.thr_min + 0.3 * (self.hover - c.thr_min)
         descending = self.mode == FlightMode.LAND or low_thrust
         still = abs(k.vel[2]) < c.land_z_vel_max and math.hypot(k.vel[0], k.vel[1]) < c.land_xy_vel_max
         self._gc_t = self._gc_t + dt if (descending and still) else 0.0
         self.ground_contact = self._gc_t >= 0.35
-        rot_ok = float(np.linalg.norm(k.omega)) < math.radians(c.land_rot_max_deg)
-        self._ml_t = self._ml_t + dt if (self.ground_contact and low_thrust and rot_ok) else 0.0
+        wx, wy, wz = k.omega.tolist()
+        rot_ok = math.sqrt(wx * wx + wy * wy + wz * wz) < math.radians(c.land_rot_max_deg)
+        self._ml_t = self._ml_t + dt if (self.ground_contact and minimal_thrust and rot_ok) else 0.0
         self._ld_t = self._ld_t + dt if self._ml_t >= 0.25 else 0.0
         if not self.landed and self._ld_t >= 0.3:
             self.landed = True
@@ -363,7 +411,8 @@ class FlightController:
 
     @property
     def attitude_setpoint(self) -> tuple[float, float, float]:
-        return self._att_sp
+        """The attitude the controller is steering to (roll, pitch, yaw, rad)."""
+        return R_to_euler(self._R_sp)
 
     @property
     def collective(self) -> float:

@@ -40,6 +40,7 @@ from tagland.sim.world import SimWorld
 PHYSICS_HZ = 500.0
 PILOT_PERIOD_S = 0.1
 TELEMETRY_HZ = 50.0
+JUDGE_EVERY = 5  # physics steps between outcome checks while nothing touches
 
 
 def _make_detector(board):
@@ -109,7 +110,7 @@ def simulate(scenario, out_dir: Path | None = None, *, video: bool = True,
 
     wall0 = time.perf_counter()
     sc = scenario
-    pcfg = pilot_config(sc.controller, sc.profile)
+    pcfg = pilot_config(sc.controller, sc.profile, {"mission": {"takeoff_altitude_m": sc.start_altitude}}, "scenario")
     out_dir = Path(out_dir) if out_dir is not None else None
     tmp = None
     if out_dir is not None:
@@ -189,13 +190,14 @@ def _fly(sc, pcfg, Pilot, apply_setpoint, build_observation, video_dir: Path | N
         if writer is not None and k is not None:
             dets = pilot_dets.get(k)
             writer.write(overlay.frame(frames.image(k), dets, k / FRAME_RATE_HZ, status, fc))
-        tr = world.truth()
-        if n % telem_every == 0:
-            telem.record(tr, fc, sp, status)
-        verdict = judge.update(tr, fc.armed, status.state, first_detection is not None)
-        if verdict is not None:
-            telem.record(tr, fc, sp, status)
-            break
+        if n % telem_every == 0 or world.in_contact or n % JUDGE_EVERY == 0:
+            tr = world.truth()  # judged every contact step (touchdown is exact) and at 100 Hz
+            if n % telem_every == 0:
+                telem.record(tr, fc, sp, status)
+            verdict = judge.update(tr, fc.armed, status.state, first_detection is not None)
+            if verdict is not None:
+                telem.record(tr, fc, sp, status)
+                break
         if progress is not None and n % prog_every == 0:
             progress(min(1.0, t / sc.max_duration))
         if n < n_max:

@@ -39,13 +39,6 @@ from tagland.sim.wind import Wind
 _S = np.array([1.0, -1.0, -1.0])  # NWU <-> NED and FLU <-> FRD are both diag(1, -1, -1)
 
 
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Row-wise cross product of (..., 3) arrays; np.cross is ~10x slower on tiny inputs."""
-    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
-    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
-    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
-
-
 @dataclass(frozen=True)
 class Truth:
     t: float
@@ -101,15 +94,20 @@ class SimWorld:
         self.autopilot = FlightController(params, fc_params, seed=scenario.seed, dt=self.dt)
         self.time = 0.0
         self._steps = 0
-        self.motor_w = np.zeros(6)
+        self.motor_w = [0.0] * 6
         self._rotor_flu = np.array(params.rotor_pos_flu) - np.array(params.com_flu)
         self._com_flu = np.array(params.com_flu)
         self._dirs = np.array(params.rotor_dir, dtype=float)
         self._cam_offset_frd = np.array(params.camera_pos_flu) * _S
+        self._precompute_arms()
+        self._lag_up = 1.0 - math.exp(-self.dt / params.time_constant_up)  # exact first-order step
+        self._lag_down = 1.0 - math.exp(-self.dt / params.time_constant_down)
+        self._SS = np.outer(_S, _S)
         # start: vehicle at its start position on the ground, rover at its path start
         self.data.qpos[self._vq] = scenario.start_north
         self.data.qpos[self._vq + 1] = -scenario.start_east
-        self._set_rover(self.path.state(0.0), snap=True)
+        self._rover, self._rover_t = self.path.state(0.0), 0.0
+        self._set_rover(self._rover, snap=True)
         mujoco.mj_forward(self.model, self.data)  # body poses read zero until this has run
         self._renderer = None
         self._contacts = (False, False, False)
@@ -127,45 +125,79 @@ class SimWorld:
 
     def _step(self) -> None:
         d, p, dt = self.data, self.p, self.dt
-        self._set_rover(self.path.state(self.time))
+        self._rover = self.path.state(self.time)
+        self._set_rover(self._rover)
         u = self.autopilot.update(self.time, self._kinematics())
         # motors: reference speed from the command (gazebo_mavlink_interface), first-order lag
-        w_ref = u * p.max_rot_velocity + p.idle_rot_velocity if self.autopilot.armed else np.zeros(6)
-        tau = np.where(w_ref > self.motor_w, p.time_constant_up, p.time_constant_down)
-        self.motor_w += (w_ref - self.motor_w) * (1.0 - np.exp(-dt / tau))
-        np.minimum(self.motor_w, p.max_rot_velocity, out=self.motor_w)
+        armed, wmax, w0 = self.autopilot.armed, p.max_rot_velocity, p.idle_rot_velocity
+        w = self.motor_w
+        for i in range(6):
+            ref = min(u[i] * wmax + w0, wmax) if armed else 0.0
+            w[i] += (ref - w[i]) * (self._lag_up if ref > w[i] else self._lag_down)
         self._wind_ned = self.wind.step(dt)
         d.xfrc_applied[self._vb] = self._rotor_wrench()
         mujoco.mj_step(self.model, d)
         self._steps += 1
         self.time = self._steps * dt
+        self._rover_t = None
         self._update_contacts()
 
     def _rotor_wrench(self) -> np.ndarray:
-        """Force and torque (world NWU, about the body CoM) of the six rotors and the frame drag."""
+        """Force and torque (world NWU, about the body CoM) of the six rotors and the frame drag.
+
+        Computed in the body frame (FLU), where every rotor axis is +z: v_parallel is the z
+        component of each rotor's air-relative velocity and v_perpendicular its x, y part.
+        Plain float arithmetic: on 6 rotors it is several times faster than numpy calls.
+        """
         d, p = self.data, self.p
-        R = d.xmat[self._vb].reshape(3, 3)  # world NWU <- body FLU
-        w_body = d.qvel[self._vv + 3 : self._vv + 6]
-        w_world = R @ w_body
-        v_origin = d.qvel[self._vv : self._vv + 3]
-        wind = self._wind_ned * _S
-        v_com = v_origin + _cross(w_world, R @ self._com_flu) - wind
-        r = self._rotor_flu @ R.T  # rotor positions relative to the CoM, world
-        z = R[:, 2]
-        v_rot = v_com + _cross(w_world[None, :], r)
-        v_par = v_rot @ z
-        v_perp = v_rot - np.outer(v_par, z)
-        w = self.motor_w
-        thrust = p.motor_constant * w * w
-        scale = np.clip(1.0 - np.abs(v_par) / p.thrust_zero_airspeed, 0.0, 1.0)
-        F_rot = np.outer(thrust * scale, z) - (w * p.rotor_drag_coefficient)[:, None] * v_perp
-        force = F_rot.sum(axis=0)
-        torque = _cross(r, F_rot).sum(axis=0)
-        torque += z * float(np.sum(-self._dirs * thrust * p.moment_constant))
-        torque -= (w * p.rolling_moment_coefficient) @ v_perp
-        speed = float(np.linalg.norm(v_com))
-        force -= 0.5 * p.air_density * p.frame_cda_m2 * speed * v_com
-        return np.concatenate([force, torque])
+        R = d.xmat[self._vb]  # world NWU <- body FLU, row-major 9
+        qv = d.qvel[self._vv : self._vv + 6].tolist()
+        r00, r01, r02, r10, r11, r12, r20, r21, r22 = R.tolist()
+        wn, ww, wu = (self._wind_ned * _S).tolist()
+        ax, ay, az = qv[0] - wn, qv[1] - ww, qv[2] - wu
+        wx, wy, wz = qv[3], qv[4], qv[5]
+        cx, cy, cz = self._com_tuple
+        # air-relative velocity of the CoM in the body frame: R^T v + w x com
+        vx = r00 * ax + r10 * ay + r20 * az + (wy * cz - wz * cy)
+        vy = r01 * ax + r11 * ay + r21 * az + (wz * cx - wx * cz)
+        vz = r02 * ax + r12 * ay + r22 * az + (wx * cy - wy * cx)
+        kf, cd, mu, v0, km = p.motor_constant, p.rotor_drag_coefficient, p.rolling_moment_coefficient, p.thrust_zero_airspeed, p.moment_constant
+        fx = fy = fz = tx = ty = tz = 0.0
+        for (px, py, pz, di), w in zip(self._rotor_tuples, self.motor_w):
+            ux = vx + (wy * pz - wz * py)
+            uy = vy + (wz * px - wx * pz)
+            uz = vz + (wx * py - wy * px)
+            f = kf * w * w
+            sc = 1.0 - abs(uz) / v0
+            Fz = f * (0.0 if sc < 0.0 else (1.0 if sc > 1.0 else sc))
+            Fx, Fy = -w * cd * ux, -w * cd * uy
+            fx += Fx
+            fy += Fy
+            fz += Fz
+            tx += py * Fz - pz * Fy - w * mu * ux
+            ty += pz * Fx - px * Fz - w * mu * uy
+            tz += px * Fy - py * Fx - di * f * km
+        k = self._frame_drag * math.sqrt(vx * vx + vy * vy + vz * vz)
+        fx -= k * vx
+        fy -= k * vy
+        fz -= k * vz
+        return np.array([
+            r00 * fx + r01 * fy + r02 * fz, r10 * fx + r11 * fy + r12 * fz, r20 * fx + r21 * fy + r22 * fz,
+            r00 * tx + r01 * ty + r02 * tz, r10 * tx + r11 * ty + r12 * tz, r20 * tx + r21 * ty + r22 * tz,
+        ])
+
+    @staticmethod
+    def _skew(v) -> np.ndarray:
+        return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+
+    def _precompute_arms(self) -> None:
+        # w x r = -[r]x w ; sum_i r_i x F_i = [[r_0]x ... [r_5]x] @ (F_0 ... F_5)
+        self._com_cross_neg = -self._skew(self._com_flu)
+        self._rotor_cross_neg = np.vstack([-self._skew(r) for r in self._rotor_flu])  # 18x3
+        self._rotor_moment_arm = np.hstack([self._skew(r) for r in self._rotor_flu])  # 3x18
+        self._frame_drag = 0.5 * self.p.air_density * self.p.frame_cda_m2
+        self._com_tuple = tuple(float(v) for v in self._com_flu)
+        self._rotor_tuples = [(*map(float, r), float(di)) for r, di in zip(self._rotor_flu, self._dirs)]
 
     def _set_rover(self, s: RoverState, snap: bool = False) -> None:
         d = self.data
@@ -204,7 +236,7 @@ class SimWorld:
         return Kinematics(
             pos=d.qpos[self._vq : self._vq + 3] * _S,
             vel=d.qvel[self._vv : self._vv + 3] * _S,
-            R=(R * _S[:, None]) * _S[None, :],
+            R=R * self._SS,
             omega=d.qvel[self._vv + 3 : self._vv + 6] * _S,
         )
 
@@ -214,17 +246,27 @@ class SimWorld:
 
         return Truth(
             t=self.time, pos_ned=k.pos, vel_ned=k.vel, R_ned_frd=k.R, euler=R_to_euler(k.R), omega_frd=k.omega,
-            rover=self.path.state(self.time), deck_down=-DECK_TOP_M,
+            rover=self._rover_now(), deck_down=-DECK_TOP_M,
             gear_on_deck=self._contacts[0], gear_on_ground=self._contacts[1], body_contact=self._contacts[2],
-            motor_w=self.motor_w.copy(), wind_ned=self._wind_ned.copy(),
+            motor_w=np.array(self.motor_w), wind_ned=self._wind_ned.copy(),
         )
+
+    def _rover_now(self) -> RoverState:
+        if self._rover_t != self.time:
+            self._rover, self._rover_t = self.path.state(self.time), self.time
+        return self._rover
+
+    @property
+    def in_contact(self) -> bool:
+        """Anything of the vehicle touches the ground or the deck (after the last step)."""
+        return any(self._contacts)
 
     def camera_pose(self) -> tuple[np.ndarray, np.ndarray]:
         k = self._kinematics()
         return camera_pose(k.pos, k.R, self._cam_offset_frd)
 
     def deck_pose(self) -> tuple[float, float, float, float]:
-        s = self.path.state(self.time)
+        s = self._rover_now()
         return (s.north, s.east, -DECK_TOP_M, s.yaw)
 
     def render_camera(self, rng: np.random.Generator | None = None) -> np.ndarray:

@@ -1,0 +1,121 @@
+"""`tagland sim`: fly the paper's scenario (or yours) in the embedded simulator.
+
+    tagland sim                                  # the paper's scenario, outputs in runs/<timestamp>
+    tagland sim --rover-speed 2 --seed 3 --no-video --out runs/fast
+    tagland sim --scenario my.toml --controller paper
+    tagland sim --mavlink udp://127.0.0.1:14540  # real time, as a PX4 vehicle for `tagland fly`
+
+Flags override the keys of --scenario FILE.toml (the same keys as the flags, snake_case).
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Any, Optional
+
+import typer
+
+
+def register(app: typer.Typer) -> None:
+    app.command("sim")(sim)
+
+
+def load_scenario(scenario_file: Optional[Path], flags: dict[str, Any]):
+    """File keys, then flags on top, validated together (unknown keys / bad values -> UserError)."""
+    from tagland.config import load_toml, validate
+    from tagland.config.scenario import ScenarioConfig
+
+    data: dict[str, Any] = load_toml(scenario_file) if scenario_file else {}
+    if scenario_file:
+        validate(ScenarioConfig, data, str(scenario_file))  # errors in the file name the file
+    data.update({k: v for k, v in flags.items() if v is not None})
+    return validate(ScenarioConfig, data, "flags" if not scenario_file else f"{scenario_file} + flags")
+
+
+def sim(
+    rover_path: Optional[str] = typer.Option(None, "--rover-path", help="circle | line | figure8 [default: circle]."),
+    rover_speed: Optional[str] = typer.Option(None, "--rover-speed", metavar="M_S", help="Rover speed, m/s [default: 1]."),
+    rover_radius: Optional[str] = typer.Option(None, "--rover-radius", metavar="M", help="Path radius, m [default: 5]."),
+    start_altitude: Optional[str] = typer.Option(None, "--start-altitude", metavar="M", help="Take-off / search altitude, m [default: 8]."),
+    wind: Optional[str] = typer.Option(None, "--wind", metavar="M_S", help="Steady wind, m/s [default: 0]."),
+    seed: Optional[str] = typer.Option(None, "--seed", metavar="N", help="Seed of every random thing [default: 0]."),
+    profile: Optional[str] = typer.Option(None, "--profile", help="Matrix law: linear | table [default: linear]."),
+    controller: Optional[str] = typer.Option(None, "--controller", metavar="NAME", help="Pilot preset: tagland | paper [default: tagland]."),
+    max_duration: Optional[str] = typer.Option(None, "--max-duration", metavar="S", help="Simulated-time limit, s [default: 150]."),
+    no_video: bool = typer.Option(False, "--no-video", help="Skip onboard.mp4 (faster)."),
+    out: Optional[Path] = typer.Option(None, "--out", metavar="DIR", help="Output directory [default: runs/<timestamp>]."),
+    scenario: Optional[Path] = typer.Option(None, "--scenario", metavar="FILE.toml", help="Scenario file with the same keys."),
+    mavlink: Optional[str] = typer.Option(None, "--mavlink", metavar="URL", help="Serve the simulator in real time as a PX4 MAVLink vehicle at URL."),
+    gcs: Optional[str] = typer.Option(None, "--gcs", metavar="URL", help="With --mavlink: second link for a ground station (e.g. udp://127.0.0.1:14550)."),
+    camera_url: Optional[str] = typer.Option(None, "--camera-url", metavar="URL", help="With --mavlink: stream the onboard camera at URL (MJPEG over HTTP)."),
+) -> int:
+    """Fly the paper's scenario end to end: take off, find the board on the moving rover, land on it.
+
+    Writes summary.json, telemetry.csv, fig9_plan.png, fig10_height.png, fig11_attitude.png and
+    onboard.mp4 into --out.
+    """
+    from tagland.errors import UserError
+
+    flags = {
+        "rover_path": rover_path, "rover_speed": rover_speed, "rover_radius": rover_radius,
+        "start_altitude": start_altitude, "wind": wind, "seed": seed, "profile": profile,
+        "controller": controller, "max_duration": max_duration,
+    }
+    sc = load_scenario(scenario, flags)
+    from tagland.config.pilot import pilot_config
+
+    pilot_config(sc.controller, sc.profile)  # unknown preset -> one line, before anything runs
+    if (gcs or camera_url) and not mavlink:
+        raise UserError("--gcs/--camera-url: only with --mavlink URL")
+    if mavlink:
+        from tagland.sim.mavlink_vehicle import serve
+
+        summary = serve(sc, mavlink_url=mavlink, gcs_url=gcs, camera_url=camera_url, out_dir=out)
+        typer.echo(f"tagland sim --mavlink: {summary.get('outcome', 'done')}", err=True)
+        return 0
+
+    from tagland.sim.runner import check_out_dir, simulate
+
+    if out is None:
+        out = Path("runs") / time.strftime("%Y%m%d-%H%M%S", time.gmtime())
+    check_out_dir(out)
+    summary = _run_with_progress(sc, out, not no_video)
+    typer.echo(result_paragraph(summary, out))
+    return 0
+
+
+def _run_with_progress(sc, out: Path, video: bool) -> dict:
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from tagland.sim.runner import simulate
+
+    with Progress(
+        TextColumn("[bold]tagland sim[/bold]"), BarColumn(), TextColumn("{task.fields[simt]:>6.1f} / {task.total:.0f} s sim"),
+        TimeElapsedColumn(), transient=True,
+    ) as bar:
+        task = bar.add_task("sim", total=sc.max_duration, simt=0.0)
+
+        def progress(fraction: float) -> None:
+            bar.update(task, completed=fraction * sc.max_duration, simt=fraction * sc.max_duration)
+
+        return simulate(sc, out, video=video, progress=progress)
+
+
+def result_paragraph(s: dict, out: Path) -> str:
+    sc = s["scenario"]
+    head = (f"{s['outcome'].upper()}: the {s['pilot']['name']} pilot ({sc['profile']} profile) "
+            f"{'landed on the deck' if s['landed_on_deck'] else 'did not land on the deck'} "
+            f"of a rover driving a {sc['rover_path']} (radius {sc['rover_radius']:g} m) at {sc['rover_speed']:g} m/s")
+    parts = [head + f" ({s['outcome_reason']})."]
+    if s["touchdown_offset_m"] is not None:
+        parts.append(f"Touchdown {s['touchdown_offset_m']:.2f} m from the board centre"
+                     + (f", {s['time_to_land_s']:.1f} s after the tag was first seen at {s['first_detection_s']:.1f} s" if s["time_to_land_s"] is not None else "")
+                     + ".")
+    elif s["first_detection_s"] is not None:
+        parts.append(f"The tag was first seen at {s['first_detection_s']:.1f} s.")
+    parts.append(f"Max tilt {s['max_tilt_deg']:.1f} deg; {s['sim_time_s']:.1f} s simulated in {s['wall_time_s']:.1f} s "
+                 f"({s['real_time_factor']:.1f}x real time), seed {s['seed']}.")
+    parts.append(f"Outputs in {out}/: summary.json, telemetry.csv, fig9_plan.png, fig10_height.png, fig11_attitude.png"
+                 + (", onboard.mp4" if "onboard.mp4" in s.get("files", []) else "") + ".")
+    return " ".join(parts)
