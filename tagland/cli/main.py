@@ -18,6 +18,7 @@ from tagland.errors import UserError
 # Each module registers its own commands with `register(app)`; heavy imports stay inside the
 # command functions so that `tagland --help` and bad-flag errors are instant.
 COMMAND_MODULES = [
+    "tagland.cli.sim",
     "tagland.cli.grid",
     "tagland.cli.info",
     "tagland.cli.batch",
