@@ -41,7 +41,7 @@ def simulate_trial(scenario: dict[str, Any]) -> dict[str, Any]:
     from tagland.config.scenario import ScenarioConfig
     from tagland.sim.runner import simulate
 
-    return simulate(validate(ScenarioConfig, scenario, "trial scenario"))
+    return simulate(validate(ScenarioConfig, scenario, "trial scenario"), None, video=False)
 
 
 def run_chunk(trial_fn: TrialFn, chunk: list[Trial]) -> list[Result]:

@@ -28,7 +28,7 @@ DECK_POINT_KEYS = [
     ("touchdown_board_x_m", "touchdown_board_y_m"),
     ("touchdown_x_deck_m", "touchdown_y_deck_m"),
 ]
-DECK_POINT_VECTOR_KEYS = ["touchdown_deck_xy_m", "touchdown_deck_m", "touchdown_board_xy_m", "touchdown_deck_xy"]
+DECK_POINT_VECTOR_KEYS = ["touchdown_offset_deck_xy_m", "touchdown_deck_xy_m", "touchdown_deck_m", "touchdown_board_xy_m", "touchdown_deck_xy"]
 OUTCOME_COLOURS = {"landed": "tab:green", "missed": "tab:orange", "crashed": "tab:red", "aborted": "tab:purple",
                    "timeout": "tab:gray", "error": "black"}
 
