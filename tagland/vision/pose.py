@@ -158,7 +158,7 @@ def level_pose(obj: np.ndarray, img: np.ndarray, camera: CameraModel, down: np.n
             J[:, k] = (resid(p + dq) - r) / dq[k]
         step = np.linalg.lstsq(J, -r, rcond=None)[0]
         p = p + step
-        if np.max(np.abs(step)) < 1e-10:
+        if np.max(np.abs(step)) < 1e-8:  # radians and metres: far below what the pixels resolve
             break
     err = float(np.sqrt(np.mean(resid(p).reshape(-1, 2) ** 2 @ [camera.fx**2, camera.fy**2])))
     return TagPose(R=A @ _rz(p[0]), t=p[1:].copy(), reprojection_error_px=err)
