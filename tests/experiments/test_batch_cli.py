@@ -176,3 +176,20 @@ def test_kill_and_resume_loses_nothing_and_duplicates_nothing(tmp_path, sig):
     for t in plan.trials():  # every row is the result of its own trial, however the run was cut
         assert json.loads(rows[t.trial_id]["summary"]) == batch_fakes.quick(t.scenario)
     assert json.loads((out / "summary.json").read_text())["trials"] == 2 * trials
+
+
+def test_config_file_and_scenario_file_define_the_batch_and_flags_override(tmp_path, fake):
+    sc = tmp_path / "scenario.toml"
+    sc.write_text("rover_radius = 7.0\nwind = 1.0\n")
+    cfg = tmp_path / "batch.toml"
+    cfg.write_text('trials = 3\nseed = 4\n[scenario]\nwind = 2.0\n[vary]\nrover_speed = {min = 0.5, max = 5}\n'
+                   'rover_path = ["circle", "line"]\n[compare]\nprofile = ["linear", "table"]\n')
+    out = tmp_path / "o"
+    assert main(["batch", "--out", str(out), "--config", str(cfg), "--scenario", str(sc), "--trials", "4",
+                 "--no-progress"]) == 0
+    rows = list(csv.DictReader(open(out / "trials.csv", newline="")))
+    assert len(rows) == 8 and {r["arm"] for r in rows} == {"profile=linear", "profile=table"}
+    assert {r["rover_path"] for r in rows} <= {"circle", "line"}
+    assert all(0.5 <= float(r["rover_speed"]) < 5 for r in rows)
+    definition = json.loads((out / "batch.json").read_text())["definition"]
+    assert definition["fixed"] == {"rover_radius": 7.0, "wind": 2.0} and definition["seed"] == 4
