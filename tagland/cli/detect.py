@@ -7,6 +7,7 @@ nothing is written for it; the others are still processed; the exit status is th
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import sys
@@ -45,7 +46,6 @@ def detect(
     from tagland.vision.calibration import load_calibration
     from tagland.vision.detector import TagDetector
 
-    cv2.setLogLevel(0) if hasattr(cv2, "setLogLevel") else None
     board = load_board(board_file) if board_file is not None else None
     camera = load_calibration(calibration) if calibration is not None else None
     if annotate is not None:
@@ -151,14 +151,35 @@ def _image(p: Path, src: str, want_color: bool) -> tuple:
     return 0, gray, color
 
 
+@contextlib.contextmanager
+def _quiet_stderr():
+    """Silence C-level stderr (OpenCV's and FFmpeg's own warnings) so a bad input stays one line."""
+    sys.stderr.flush()
+    try:
+        saved = os.dup(2)
+    except OSError:  # no usable fd 2: nothing to silence
+        yield
+        return
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, 2)
+        yield
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+        os.close(devnull)
+
+
 def _video(src: str, target, want_color: bool, max_frames: int | None, what: str) -> Iterator[tuple]:
     import cv2
 
-    cap = cv2.VideoCapture(target)
-    if not cap.isOpened():
+    with _quiet_stderr():
+        cap = cv2.VideoCapture(target)
+        opened = cap.isOpened()
+        ok, frame = cap.read() if opened else (False, None)
+    if not opened:
         cap.release()
         raise UserError(f"{src}: {what} will not open")
-    ok, frame = cap.read()
     if not ok or frame is None:
         cap.release()
         raise UserError(f"{src}: {what} opened but gave no frame")
@@ -171,7 +192,8 @@ def _video(src: str, target, want_color: bool, max_frames: int | None, what: str
                 gray = frame if frame.ndim == 2 else cv2.cvtColor(frame, cv2.COLOR_BGR2GRAY)
                 yield k, gray, (frame if want_color else None)
                 k += 1
-                ok, frame = cap.read()
+                with _quiet_stderr():
+                    ok, frame = cap.read()
         finally:
             cap.release()
 

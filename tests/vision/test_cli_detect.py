@@ -125,11 +125,18 @@ def test_bad_calibration_and_board_files_exit_2_one_line(capsys, tmp_path):
         assert err.count("\n") == 1 and err.startswith(f"tagland: error: {where}: ") and problem in err
 
 
-def test_console_script_exit_status_and_no_traceback(tmp_path):
+def test_console_script_exit_status_and_no_library_noise(tmp_path):
+    """A real process: OpenCV's/FFmpeg's own warnings must not add lines to the one-line errors."""
     text_png = tmp_path / "t.png"
     text_png.write_text("hello")
-    r = subprocess.run([sys.executable, "-m", "tagland.cli.main", "detect", str(text_png)], capture_output=True, text=True)
-    assert r.returncode == 2 and "Traceback" not in r.stderr and r.stderr.count("\n") == 1
+    bad_video = tmp_path / "v.mp4"
+    bad_video.write_bytes(b"garbage")
+    r = subprocess.run([sys.executable, "-m", "tagland.cli.main", "detect", str(text_png), str(bad_video), "/dev/video99"],
+                       capture_output=True, text=True)
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert r.stderr.splitlines() == [f"tagland: error: {text_png}: not an image (the content is not PNG or any image format)",
+                                     f"tagland: error: {bad_video}: video will not open",
+                                     "tagland: error: /dev/video99: camera will not open"]
 
 
 def test_annotate_writes_overlay(capsys, tmp_path):
