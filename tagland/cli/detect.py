@@ -20,7 +20,7 @@ import typer
 from tagland.errors import UserError
 
 VIDEO_EXTS = {".mp4", ".avi", ".mkv", ".mov", ".webm", ".m4v", ".mpg", ".mpeg", ".wmv", ".flv", ".ts", ".mjpeg"}
-IMAGE_EXTS = {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".webp", ".pgm", ".ppm", ".pnm", ".jp2"}
+IMAGE_EXTS = {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".webp", ".pgm", ".ppm", ".pnm"}
 _MAGIC = [(b"\xff\xd8\xff", "JPEG"), (b"\x89PNG\r\n\x1a\n", "PNG"), (b"BM", "BMP"), (b"II*\x00", "TIFF"),
           (b"MM\x00*", "TIFF"), (b"RIFF", "WEBP"), (b"P5", "PNM"), (b"P6", "PNM"), (b"P2", "PNM"), (b"P3", "PNM")]
 
@@ -138,6 +138,7 @@ def _image(p: Path, src: str, want_color: bool) -> tuple:
     import cv2
     from PIL import Image, UnidentifiedImageError
 
+    Image.MAX_IMAGE_PIXELS = None  # a large photo is not a decompression bomb here
     try:  # full decode by a strict decoder: cv2 fills a truncated JPEG with grey and says nothing
         with Image.open(p) as im:
             im.load()
