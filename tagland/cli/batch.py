@@ -101,12 +101,13 @@ def batch(
     ids = {t.trial_id for t in all_trials}
     rows = [r for r in store.read_rows(out) if r["trial_id"] in ids]
     arms = [a.label for a in plan.arms]
-    summary = metrics.batch_summary(rows, arms)
+    series = {a.label: a.series for a in plan.arms}
+    summary = metrics.batch_summary(rows, arms, series)
     run_info = {"run": {"elapsed_s": round(elapsed, 3), "trials_run": stats.finished, "trials_skipped": done_before,
                         "lost": stats.lost, "executor": cfg.scheduler or f"local x{pool.slots}",
                         "fingerprint": plan.fingerprint()}}
     doc = report.write_summary(out, summary, plan.definition(), run_info)
-    path = report.write_report(out, rows, doc, arms)
+    path = report.write_report(out, rows, doc, series)
     typer.echo(_headline(out, doc, elapsed, stats.finished) + f"; report {path}")
     if stats.lost:
         print(f"tagland: {len(stats.lost)} trials lost to dead workers ({', '.join(stats.lost[:5])}"

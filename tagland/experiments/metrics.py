@@ -99,11 +99,19 @@ def by_speed(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
     return out
 
 
-def batch_summary(rows: list[dict[str, Any]], arms: list[str]) -> dict[str, Any]:
-    """Overall figures, then per compare arm (in plan order) and per rover speed within each arm."""
+def batch_summary(rows: list[dict[str, Any]], arms: list[str], series: dict[str, str] | None = None) -> dict[str, Any]:
+    """Overall figures, then per compare arm (in plan order) and per rover speed within each series.
+
+    `series` maps an arm to its curve (the arm without rover_speed when rover speed is a compare
+    key, so `--compare profile=linear,table --compare rover_speed=1,2` gives two curves of two
+    speeds each); by default every arm is its own series.
+    """
+    series = series or {a: a for a in arms}
     per_arm = {a: [r for r in rows if r.get("arm") == a] for a in arms}
+    curves = list(dict.fromkeys(series[a] for a in arms))
+    per_series = {c: [r for a in arms if series[a] == c for r in per_arm[a]] for c in curves}
     return {
         **summarize(rows),
         "arms": {a: summarize(rs) for a, rs in per_arm.items()},
-        "by_speed": {a: by_speed(rs) for a, rs in per_arm.items()},
+        "by_speed": {c: by_speed(rs) for c, rs in per_series.items()},
     }

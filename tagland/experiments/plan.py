@@ -29,6 +29,11 @@ class Arm:
     label: str
     overrides: dict[str, Any]
 
+    @property
+    def series(self) -> str:
+        """The arm without its rover speed: `--compare rover_speed=...` arms of one series form a curve."""
+        return arm_label({k: v for k, v in self.overrides.items() if k != "rover_speed"})
+
 
 @dataclass(frozen=True)
 class Trial:

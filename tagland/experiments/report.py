@@ -79,8 +79,9 @@ def _legend(ax, **kw) -> None:
         ax.legend(**{"fontsize": 8, **kw})
 
 
-def _arm_rows(rows: list[dict[str, Any]], arms: list[str]) -> dict[str, list[dict[str, Any]]]:
-    return {a: [r for r in rows if r.get("arm") == a] for a in arms}
+def _series_rows(rows: list[dict[str, Any]], series: dict[str, str]) -> dict[str, list[dict[str, Any]]]:
+    curves = list(dict.fromkeys(series.values()))
+    return {c: [r for r in rows if series.get(r.get("arm")) == c] for c in curves}
 
 
 def plot_offset_cdf(per_arm: dict[str, list[dict[str, Any]]]) -> str:
@@ -199,6 +200,13 @@ def arms_table(arms: dict[str, dict[str, Any]]) -> str:
         ("outcomes", lambda s: ", ".join(f"{k} {v}" for k, v in s["outcomes"].items())),
         ("wall time per trial, median [s]", lambda s: _f(s["wall_time_s"]["median"], "{:.1f}")),
     ]
+    if len(names) > 4:  # many arms (e.g. a speed grid): one row per arm reads better than 12 columns
+        head = "".join(f"<th>{label}</th>" for label, _ in lines)
+        body = "".join(
+            f"<tr><th>{html.escape(n)}</th>" + "".join(f"<td>{html.escape(fn(arms[n]))}</td>" for _, fn in lines) + "</tr>"
+            for n in names
+        )
+        return f"<table><tr><th>arm</th>{head}</tr>{body}</table>"
     head = "".join(f"<th>{html.escape(n)}</th>" for n in names)
     body = "".join(
         f"<tr><th>{label}</th>" + "".join(f"<td>{html.escape(fn(arms[n]))}</td>" for n in names) + "</tr>"
@@ -230,12 +238,15 @@ th{background:#f4f4f4}img{max-width:100%;margin:0.5em 0}pre{background:#f8f8f8;p
 .plots{display:flex;flex-wrap:wrap;gap:1em}"""
 
 
-def write_report(out: Path, rows: list[dict[str, Any]], doc: dict[str, Any], arms: list[str]) -> Path:
-    """Render OUT/report.html from the rows and the summary document; returns its path."""
+def write_report(out: Path, rows: list[dict[str, Any]], doc: dict[str, Any], series: dict[str, str]) -> Path:
+    """Render OUT/report.html from the rows and the summary document; returns its path.
+
+    `series` maps each arm to its curve (see metrics.batch_summary); plots draw one line per curve.
+    """
     import matplotlib
 
     matplotlib.use("Agg")
-    per_arm = _arm_rows(rows, arms)
+    per_arm = _series_rows(rows, series)
     landing_png, n_points = plot_landing_points(per_arm)
     images = [
         ("Touchdown offset CDF", plot_offset_cdf(per_arm)),

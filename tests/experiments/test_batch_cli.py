@@ -193,3 +193,14 @@ def test_config_file_and_scenario_file_define_the_batch_and_flags_override(tmp_p
     assert all(0.5 <= float(r["rover_speed"]) < 5 for r in rows)
     definition = json.loads((out / "batch.json").read_text())["definition"]
     assert definition["fixed"] == {"rover_radius": 7.0, "wind": 2.0} and definition["seed"] == 4
+
+
+def test_a_speed_grid_as_compare_gives_one_curve_per_profile(tmp_path, fake):
+    out = tmp_path / "grid"
+    assert main(["batch", "--out", str(out), "--trials", "4", "--compare", "profile=linear,table",
+                 "--compare", "rover_speed=0.5,1,3", "--no-progress"]) == 0
+    doc = json.loads((out / "summary.json").read_text())
+    assert len(doc["arms"]) == 6 and list(doc["by_speed"]) == ["profile=linear", "profile=table"]
+    for curve in doc["by_speed"].values():
+        assert [g["rover_speed"] for g in curve] == [0.5, 1.0, 3.0] and all(g["trials"] == 4 for g in curve)
+    assert doc["arms"]["profile=table rover_speed=3.0"]["trials"] == 4
