@@ -25,6 +25,7 @@ COMMAND_MODULES = [
     "tagland.cli.detect",
     "tagland.cli.board",
     "tagland.cli.bench",
+    "tagland.cli.fly",
 ]
 
 app = typer.Typer(

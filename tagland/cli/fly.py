@@ -1,0 +1,56 @@
+"""`tagland fly`: the pilot flying PX4 through MAVSDK, on a real or simulated camera."""
+
+from __future__ import annotations
+
+import sys
+
+import typer
+
+
+def register(app: typer.Typer) -> None:
+    app.command("fly")(fly)
+
+
+def fly(
+    connect: str = typer.Option(..., "--connect", help="Autopilot URL (MAVSDK), e.g. udpin://0.0.0.0:14540."),
+    camera: str = typer.Option(..., "--camera", help="Camera device (0, /dev/video0), video file, or stream URL."),
+    board: str = typer.Option(None, "--board", help="Board file (default: the 3 m x 1 m tag36h11 board)."),
+    calibration: str = typer.Option(None, "--calibration", help="OpenCV / ROS camera calibration file."),
+    out: str = typer.Option(None, "--out", help="Write telemetry.csv and summary.json here (a new directory)."),
+    controller: str = typer.Option("tagland", "--controller", help="Pilot preset: tagland or paper."),
+    profile: str = typer.Option("linear", "--profile", help="Matrix-law profile: linear or table."),
+    connect_timeout: float = typer.Option(10.0, "--connect-timeout", help="Wait this long for an autopilot, s."),
+    camera_timeout: float = typer.Option(5.0, "--camera-timeout", help="Wait this long for the first frame, s."),
+    max_duration: float = typer.Option(600.0, "--max-duration", help="Give up into HOLD after this long, s."),
+    on_interrupt: str = typer.Option("hold", "--on-interrupt", help="Ctrl-C leaves offboard into: hold or land."),
+    landing_target_only: bool = typer.Option(
+        False, "--landing-target-only", help="Only send LANDING_TARGET (never arm or fly offboard)."
+    ),
+    landing_target_frame: str = typer.Option("px4", "--landing-target-frame", help="px4 (LOCAL_NED x/y/z) or ardupilot (BODY_FRD angles)."),
+    pilot_limit: float = typer.Option(0.3, "--watchdog-pilot-limit", help="Pilot loop stall limit, s."),
+    camera_limit: float = typer.Option(0.5, "--watchdog-camera-limit", help="Camera stall limit, s."),
+) -> None:
+    """Fly the landing on PX4 (arm, take off to 8 m, hold, track the board in offboard attitude, land)."""
+    from tagland.config import validate
+    from tagland.config.fly import FlyConfig
+    from tagland.vehicles.fly import fly as run
+    from tagland.vehicles.mavsdk_link import FlyError
+
+    cfg = validate(FlyConfig, {
+        "connect": connect, "camera": camera, "board": board, "calibration": calibration, "out": out,
+        "controller": controller, "profile": profile, "connect_timeout_s": connect_timeout,
+        "camera_timeout_s": camera_timeout, "max_duration_s": max_duration, "on_interrupt": on_interrupt,
+        "landing_target_only": landing_target_only, "landing_target_frame": landing_target_frame,
+        "watchdog": {"pilot_limit_s": pilot_limit, "camera_limit_s": camera_limit},
+    }, "fly")
+    try:
+        summary = run(cfg)
+    except FlyError as exc:
+        print(f"tagland fly: stopped: {' '.join(str(exc).split())}", file=sys.stderr)
+        raise typer.Exit(1) from None
+    parts = [f"tagland fly: {summary['outcome']} after {summary['flight_time_s']:.1f} s"]
+    if summary.get("time_to_land_s") is not None:
+        parts.append(f"{summary['time_to_land_s']:.1f} s from first detection to landed")
+    if out:
+        parts.append(f"log in {out}/")
+    typer.echo("; ".join(parts))

@@ -1,0 +1,150 @@
+"""`tagland fly`: the same pilot core, in real time, against PX4 through MAVSDK.
+
+Order of things (everything that can be wrong with the user's input fails first, with one line,
+before anything is armed): URL syntax and output directory -> camera model and board files ->
+camera opens and yields a frame -> an autopilot answers and streams telemetry. Then:
+
+- the vision thread turns the newest frame into the newest Observation;
+- the pilot task runs `pilot.step(observation, t)` at `pilot_hz` (10 Hz) and hands the setpoint
+  to `MavsdkLink.apply` (mode commands on change; offboard after a streamed pre-roll);
+- the watchdog thread levels the vehicle and then HOLDs if the pilot loop or the camera stalls
+  while the vehicle is under offboard control;
+- link loss (no heartbeat), PX4 refusing what the flight needs, or PX4 leaving offboard by itself
+  end the flight with a clear one-line reason (`FlyError`); Ctrl-C levels and leaves offboard
+  into HOLD (or LAND). A telemetry log and a summary are written like the simulator's.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import os
+import shutil
+import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+from tagland.config.fly import FlyConfig
+from tagland.errors import UserError
+from tagland.vehicles.mavsdk_link import FlyError, check_connect_url
+
+
+def _check_out(out: str | None) -> Path | None:
+    if out is None:
+        return None
+    p = Path(out)
+    if p.exists() and (not p.is_dir() or any(p.iterdir())):
+        raise UserError(f"--out {p}: exists and is not an empty directory")
+    probe = p.parent
+    while not probe.exists():
+        probe = probe.parent
+    if not os.access(probe, os.W_OK | os.X_OK):
+        raise UserError(f"--out {p}: cannot write in {probe}")
+    return p
+
+
+def _vision_setup(cfg: FlyConfig):
+    from tagland.vision.board import default_board, load_board
+    from tagland.vision.calibration import load_calibration
+    from tagland.vision.camera import default_camera
+
+    board = load_board(cfg.board) if cfg.board else default_board()
+    camera = load_calibration(cfg.calibration) if cfg.calibration else default_camera()
+    return camera, board
+
+
+def _fit_camera(camera, cfg: FlyConfig, w: int, h: int):
+    if camera.size == (w, h):
+        return camera
+    if cfg.calibration:
+        raise UserError(f"--calibration {cfg.calibration}: calibrated for {camera.size[0]}x{camera.size[1]} "
+                        f"but --camera {cfg.camera} gives {w}x{h}")
+    return camera.scaled(w, h)  # the default camera's field of view at this resolution
+
+
+def _pilot_for(cfg: FlyConfig, hover: float | None):
+    from tagland.config.pilot import pilot_config
+    from tagland.control.pilot import Pilot
+
+    base = pilot_config(cfg.controller, cfg.profile)
+    over = None
+    if hover is not None and cfg.use_vehicle_hover:
+        t = base.thrust
+        over = {"thrust": {"hover_thrust": min(max(hover, t.hover_min), t.hover_max)}}
+    return Pilot(pilot_config(cfg.controller, cfg.profile, over, source="fly"))
+
+
+def fly(cfg: FlyConfig, pilot_factory: Callable | None = None, say: Callable[[str], None] | None = None) -> dict:
+    """Run one flight; returns the summary. UserError for bad input (before arming), FlyError for a
+    flight that had to stop; KeyboardInterrupt after leaving offboard on Ctrl-C."""
+    return asyncio.run(fly_async(cfg, pilot_factory, say))
+
+
+async def fly_async(cfg: FlyConfig, pilot_factory=None, say=None) -> dict:
+    from tagland import __version__
+    from tagland.vehicles.camera_source import CameraSource
+    from tagland.vehicles.mavsdk_link import MavsdkLink, quiet_mavsdk_logs
+
+    say = say or (lambda s: print(s, file=sys.stderr, flush=True))
+    check_connect_url(cfg.connect)
+    out = _check_out(cfg.out)
+    camera, board = _vision_setup(cfg)
+    quiet_mavsdk_logs(lambda level, text: None)
+    source = CameraSource.open(cfg.camera, timeout_s=cfg.camera_timeout_s)
+    link = None
+    tmp = None
+    try:
+        first = source.latest()
+        camera = _fit_camera(camera, cfg, first.image.shape[1], first.image.shape[0])
+        link = await MavsdkLink.connect(cfg.connect, timeout_s=cfg.connect_timeout_s)
+        say(f"tagland fly: autopilot on {cfg.connect}, camera {cfg.camera} ({camera.size[0]}x{camera.size[1]})")
+        if out is not None:
+            out.parent.mkdir(parents=True, exist_ok=True)
+            tmp = out.parent / f".{out.name}.partial-{os.getpid()}"
+            shutil.rmtree(tmp, ignore_errors=True)
+            tmp.mkdir()
+        if cfg.landing_target_only:
+            from tagland.vehicles.landing_target_loop import run_landing_target
+
+            summary = await run_landing_target(cfg, link, source, camera, board, say)
+        else:
+            hover = await link.hover_thrust()
+            pilot = pilot_factory(cfg, hover) if pilot_factory else _pilot_for(cfg, hover)
+            from tagland.vehicles.fly_loop import FlightLoop
+
+            loop = FlightLoop(cfg, link, source, camera, board, pilot, tmp, say)
+            loop.hover_from_vehicle = hover
+            try:
+                summary = await loop.run()
+            finally:
+                loop.finish()
+        summary.update(version=__version__, config=cfg.model_dump())
+        if tmp is not None:
+            (tmp / "summary.json").write_text(json.dumps(summary, indent=2, default=str) + "\n")
+            if out.exists():
+                out.rmdir()
+            tmp.rename(out)
+            tmp = None
+        if summary.get("error") and summary["outcome"] != "interrupted":
+            raise FlyError(summary["reason"])
+        return summary
+    finally:
+        if link is not None:
+            await link.close()
+        source.close()
+        if tmp is not None:  # the flight stopped: keep what was logged, under the requested name
+            _salvage(tmp, out)
+
+
+def _salvage(tmp: Path, out: Path) -> None:
+    try:
+        if out.exists():
+            out.rmdir()
+        tmp.rename(out)
+    except OSError:
+        pass
+
+
+def elapsed(t0: float) -> float:
+    return time.monotonic() - t0

@@ -1,0 +1,352 @@
+"""PX4 through MAVSDK 4.x (`mavsdk.asyncio`, the native ctypes binding): connect, state, setpoints.
+
+- `MavsdkLink.connect(url, timeout_s)`: one-line UserError if the URL is malformed, cannot be
+  opened, or no autopilot answers in time; then waits for the first telemetry of every stream
+  the pilot needs (cached MAVSDK getters return defaults before data arrives, so only the
+  `subscribe_*` streams are used).
+- `state()`: the latest `VehicleState` assembled from those streams.
+- `apply(setpoint)`: the pilot's setpoint as MAVSDK calls, mode commands only on change. An
+  attitude setpoint outside OFFBOARD is first streamed for `prestream_s` (PX4 refuses OFFBOARD
+  without a recent setpoint stream), then `offboard.start()`.
+- `level_now(...)` / `hold_now()`: synchronous, thread-safe, for the watchdog thread; after
+  `lock_out()` the pilot's setpoints are ignored, so a late step cannot undo the watchdog.
+
+One `Offboard` plugin object serves both paths: MAVSDK re-sends the last setpoint of each
+plugin instance at 20 Hz, so a second instance would keep re-sending a stale attitude.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import math
+import re
+import threading
+import time
+from concurrent.futures import ThreadPoolExecutor
+
+from tagland.errors import UserError
+from tagland.types import (
+    AttitudeSetpoint,
+    FlightMode,
+    HoldSetpoint,
+    IdleSetpoint,
+    LandSetpoint,
+    Setpoint,
+    TakeoffSetpoint,
+    VehicleState,
+)
+
+_URL = re.compile(r"^(udpin|udpout|tcpin|tcpout)://([A-Za-z0-9_.\-]*):(\d{1,5})$|^serial://\S+(:\d+)?$")
+
+
+OFFBOARD_CONFIRM_S = 2.5  # PX4 heartbeats at 1 Hz: allow two of them to show the new mode
+
+
+class FlyError(Exception):
+    """The flight cannot go on (link lost, offboard refused, watchdog tripped); str is one line."""
+
+
+def check_connect_url(url: str) -> str:
+    u = url.strip()
+    m = _URL.match(u)
+    if not m or (m.group(3) and not 0 < int(m.group(3)) < 65536):
+        raise UserError(
+            f"--connect {url!r}: not a MAVSDK connection URL (e.g. udpin://0.0.0.0:14540, "
+            "udpout://HOST:PORT, tcpout://HOST:PORT, serial:///dev/ttyACM0:57600)"
+        )
+    if m.group(1) in ("udpout", "tcpout") and not m.group(2):
+        raise UserError(f"--connect {url!r}: {m.group(1)} needs a host")
+    return u
+
+
+def _mode_of(fm) -> FlightMode:
+    name = getattr(fm, "name", str(fm))
+    return {
+        "TAKEOFF": FlightMode.TAKEOFF, "HOLD": FlightMode.HOLD, "OFFBOARD": FlightMode.OFFBOARD,
+        "LAND": FlightMode.LAND, "RETURN_TO_LAUNCH": FlightMode.RTL, "MANUAL": FlightMode.MANUAL,
+    }.get(name, FlightMode.UNKNOWN)
+
+
+def quiet_mavsdk_logs(sink=None) -> None:
+    """Route MAVSDK's C++ log lines (stdout by default) to `sink(level, text)`, or drop them."""
+    from mavsdk.logging import LogLevel, log_subscribe
+
+    def cb(level, message, file, line) -> bool:
+        if sink is not None and level >= LogLevel.WARN:
+            sink(level.name.lower(), message)
+        return True
+
+    log_subscribe(cb)
+
+
+class MavsdkLink:
+    def __init__(self, mavsdk, system, url: str, prestream_s: float = 0.3) -> None:
+        from mavsdk.asyncio.plugins.action import ActionAsync
+        from mavsdk.asyncio.plugins.param import ParamAsync
+        from mavsdk.asyncio.plugins.telemetry import TelemetryAsync
+        from mavsdk.plugins.action import Action
+        from mavsdk.plugins.offboard import Offboard
+
+        self.url = url
+        self._mavsdk = mavsdk
+        self.system = system
+        self.action = ActionAsync(system)
+        self.telemetry = TelemetryAsync(system)
+        self.param = ParamAsync(system)
+        # Sync plugins on the underlying system: one Offboard for every caller (see module doc).
+        self._offboard = Offboard(system._system)
+        self._action_sync = Action(system._system)
+        self._pool = ThreadPoolExecutor(max_workers=2, thread_name_prefix="mavsdk-call")
+        self._lock = threading.Lock()
+        self._locked_out = False
+        self.prestream_s = prestream_s
+        self._prestream_t0: float | None = None
+        self._offboard_start_mono: float | None = None
+        self._seen_offboard = False
+        self._last_mode_cmd: type | None = None
+        self.last_attitude: AttitudeSetpoint | None = None
+        self.last_attitude_mono: float | None = None
+        self.connected = True
+        self.link_lost = asyncio.Event()
+        self.events: list[tuple[float, str]] = []  # (monotonic, text) for the log
+        self._v = dict(roll=0.0, pitch=0.0, yaw=0.0, vel=(0.0, 0.0, 0.0), alt=0.0, armed=False, landed=True,
+                       mode=FlightMode.UNKNOWN, north=0.0, east=0.0, down=0.0)
+        self._seen: set[str] = set()
+        self._tasks: list[asyncio.Task] = []
+
+    # ---- connecting -------------------------------------------------------------------------
+
+    @classmethod
+    async def connect(cls, url: str, timeout_s: float = 10.0, **kw) -> "MavsdkLink":
+        from mavsdk.asyncio import ComponentType, Configuration, Mavsdk, MavsdkConnectionError
+
+        url = check_connect_url(url)
+        mavsdk = Mavsdk(Configuration.create_with_component_type(ComponentType.COMPANION_COMPUTER))
+        try:
+            await mavsdk.add_any_connection(url)
+        except MavsdkConnectionError as exc:
+            mavsdk.destroy()
+            raise UserError(f"--connect {url}: cannot open ({exc})") from None
+        system = await mavsdk.first_autopilot(timeout_s=timeout_s)
+        if system is None:
+            mavsdk.destroy()
+            raise UserError(f"--connect {url}: no autopilot answered within {timeout_s:g} s")
+        link = cls(mavsdk, system, url, **kw)
+        link._start_streams()
+        try:
+            await asyncio.wait_for(link._first_data(), timeout_s)
+        except asyncio.TimeoutError:
+            missing = sorted({"attitude", "position", "velocity", "armed", "landed", "mode"} - link._seen)
+            await link.close()
+            raise UserError(f"--connect {url}: autopilot found but no {', '.join(missing)} telemetry within "
+                            f"{timeout_s:g} s") from None
+        return link
+
+    async def _first_data(self) -> None:
+        while not {"attitude", "position", "velocity", "armed", "landed", "mode"} <= self._seen:
+            await asyncio.sleep(0.02)
+
+    def _start_streams(self) -> None:
+        tel, v = self.telemetry, self._v
+
+        def att(e):
+            v.update(roll=math.radians(e.roll_deg), pitch=math.radians(e.pitch_deg), yaw=math.radians(e.yaw_deg))
+
+        def pos(p):
+            v.update(alt=p.relative_altitude_m)
+
+        def vel(x):
+            v.update(vel=(x.north_m_s, x.east_m_s, x.down_m_s))
+
+        def pv(x):
+            v.update(north=x.position.north_m, east=x.position.east_m, down=x.position.down_m)
+
+        streams = {
+            "attitude": (tel.subscribe_attitude_euler, att),
+            "position": (tel.subscribe_position, pos),
+            "velocity": (tel.subscribe_velocity_ned, vel),
+            "local": (tel.subscribe_position_velocity_ned, pv),
+            "armed": (tel.subscribe_armed, lambda a: v.update(armed=bool(a))),
+            "landed": (tel.subscribe_landed_state, lambda s: v.update(landed=s.name == "ON_GROUND")),
+            "mode": (tel.subscribe_flight_mode, lambda fm: v.update(mode=_mode_of(fm))),
+        }
+        for name, (sub, fn) in streams.items():
+            self._tasks.append(asyncio.ensure_future(self._consume(name, sub(), fn)))
+        self._tasks.append(asyncio.ensure_future(self._watch_connection()))
+
+    async def _consume(self, name: str, gen, fn) -> None:
+        async for item in gen:
+            fn(item)
+            self._seen.add(name)
+
+    async def _watch_connection(self) -> None:
+        async for connected in self.system.is_connected_state():
+            self.connected = bool(connected)
+            if not connected:
+                self.events.append((time.monotonic(), "link lost (no heartbeat)"))
+                self.link_lost.set()
+
+    # ---- state ------------------------------------------------------------------------------
+
+    def state(self) -> VehicleState:
+        v = self._v
+        return VehicleState(roll=v["roll"], pitch=v["pitch"], yaw=v["yaw"], velocity_ned=v["vel"],
+                            altitude_m=v["alt"], armed=v["armed"], landed=v["landed"], mode=v["mode"])
+
+    def position_ned(self) -> tuple[float, float, float]:
+        v = self._v
+        return (v["north"], v["east"], v["down"])
+
+    async def hover_thrust(self) -> float | None:
+        """PX4's MPC_THR_HOVER, if the vehicle has it (seeds the pilot's vertical-speed loop)."""
+        try:
+            value = await asyncio.wait_for(self.param.get_param_float("MPC_THR_HOVER"), 3.0)
+        except Exception:  # noqa: BLE001 (ParamError, timeout: the pilot's default stays)
+            return None
+        return float(value) if math.isfinite(value) and 0.0 < value < 1.0 else None
+
+    # ---- setpoints --------------------------------------------------------------------------
+
+    async def _call(self, fn, *args):
+        return await asyncio.get_running_loop().run_in_executor(self._pool, fn, *args)
+
+    async def apply(self, sp: Setpoint) -> None:
+        """Send one pilot setpoint. Raises FlyError when PX4 refuses what the flight needs."""
+        from mavsdk.plugins.action import ActionError
+        from mavsdk.plugins.offboard import OffboardError
+
+        if self._locked_out:
+            return
+        vs = self.state()
+        try:
+            match sp:
+                case AttitudeSetpoint():
+                    await self._attitude(sp, vs)
+                case TakeoffSetpoint(altitude_m=alt):
+                    if self._last_mode_cmd is not TakeoffSetpoint and vs.mode != FlightMode.TAKEOFF:
+                        await self.action.set_takeoff_altitude(float(alt))
+                        if not vs.armed:
+                            await self.action.arm()
+                        await self.action.takeoff()
+                        self._mode_cmd(TakeoffSetpoint)
+                case HoldSetpoint():
+                    if vs.mode != FlightMode.HOLD and self._last_mode_cmd is not HoldSetpoint:
+                        await self._call(self._hold_blocking)
+                        self._mode_cmd(HoldSetpoint)
+                case LandSetpoint():
+                    if vs.armed and vs.mode != FlightMode.LAND and self._last_mode_cmd is not LandSetpoint:
+                        await self.action.land()
+                        self._mode_cmd(LandSetpoint)
+                case IdleSetpoint():
+                    pass
+        except ActionError as exc:
+            raise FlyError(f"PX4 refused {type(sp).__name__.removesuffix('Setpoint').lower()}: {exc.result.name}") from None
+        except OffboardError as exc:
+            raise FlyError(f"offboard: {exc.result.name}") from None
+
+    def _mode_cmd(self, kind: type) -> None:
+        self._last_mode_cmd = kind
+        self._prestream_t0 = self._offboard_start_mono = None
+        self._seen_offboard = False
+        self.events.append((time.monotonic(), f"commanded {kind.__name__.removesuffix('Setpoint').lower()}"))
+
+    async def _attitude(self, sp: AttitudeSetpoint, vs: VehicleState) -> None:
+        from mavsdk.plugins.offboard import OffboardError, OffboardResult
+
+        await self._call(self._set_attitude_blocking, sp)
+        if vs.mode == FlightMode.OFFBOARD:
+            self._seen_offboard = True
+            return
+        if self._seen_offboard:  # we were in OFFBOARD and PX4 left it without being asked
+            raise FlyError(f"PX4 left offboard by itself (now {vs.mode.value}): a failsafe or a human took over; "
+                           "tagland stops commanding")
+        now = time.monotonic()
+        if self._offboard_start_mono is not None and now - self._offboard_start_mono < OFFBOARD_CONFIRM_S:
+            return  # started: the heartbeat (1 Hz on PX4) will show OFFBOARD soon
+        if self._offboard_start_mono is not None:
+            raise FlyError(f"PX4 accepted offboard but did not enter it within {OFFBOARD_CONFIRM_S:g} s")
+        if self._prestream_t0 is None:
+            self._prestream_t0 = now  # PX4 wants a setpoint stream before the switch
+        if now - self._prestream_t0 < self.prestream_s:
+            return
+        for attempt in range(3):
+            try:
+                await self._call(self._offboard.start)
+                self._offboard_start_mono = time.monotonic()
+                self._last_mode_cmd = AttitudeSetpoint
+                self.events.append((time.monotonic(), "offboard started"))
+                return
+            except OffboardError as exc:
+                if exc.result not in (OffboardResult.COMMAND_DENIED, OffboardResult.TIMEOUT, OffboardResult.BUSY):
+                    raise
+                self.events.append((time.monotonic(), f"offboard start refused ({exc.result.name}), retry"))
+                await asyncio.sleep(0.1)
+        raise FlyError("PX4 refused offboard 3 times: is the setpoint stream reaching it?")
+
+    @property
+    def offboard_engaged(self) -> bool:
+        """Offboard was started by us (or PX4 reports it) and no other mode was commanded since."""
+        return self._offboard_start_mono is not None or self._seen_offboard
+
+    def _set_attitude_blocking(self, sp: AttitudeSetpoint) -> None:
+        from mavsdk.plugins.offboard import Attitude
+
+        with self._lock:
+            if self._locked_out:
+                return
+            self._offboard.set_attitude(
+                Attitude(math.degrees(sp.roll), math.degrees(sp.pitch), math.degrees(sp.yaw), float(sp.thrust))
+            )
+            self.last_attitude, self.last_attitude_mono = sp, time.monotonic()
+
+    def _hold_blocking(self) -> None:
+        """HOLD: through offboard.stop() while offboard is active (it also ends MAVSDK's re-sending)."""
+        if self._offboard.is_active():
+            self._offboard.stop()
+        else:
+            self._action_sync.hold()
+
+    # ---- the watchdog's path (any thread) --------------------------------------------------
+
+    def lock_out(self) -> None:
+        """From now on the pilot's setpoints are ignored."""
+        with self._lock:
+            self._locked_out = True
+
+    def level_now(self, yaw: float, thrust: float) -> None:
+        """Level attitude at `thrust` (replaces the stale setpoint MAVSDK keeps re-sending)."""
+        from mavsdk.plugins.offboard import Attitude
+
+        with self._lock:
+            self._offboard.set_attitude(Attitude(0.0, 0.0, math.degrees(yaw), float(thrust)))
+            self.last_attitude = AttitudeSetpoint(0.0, 0.0, yaw, thrust)
+            self.last_attitude_mono = time.monotonic()
+
+    def hold_now(self) -> str:
+        """HOLD now, or LAND if HOLD is refused; returns what was done."""
+        from mavsdk.plugins.action import ActionError
+        from mavsdk.plugins.offboard import OffboardError
+
+        try:
+            self._hold_blocking()
+            return "hold"
+        except (ActionError, OffboardError):
+            self._action_sync.land()
+            return "land"
+
+    async def leave_offboard(self) -> str:
+        """Ctrl-C / end of flight: never leave a stale attitude behind. Level, then HOLD (or LAND)."""
+        if self.state().mode != FlightMode.OFFBOARD and not self._offboard.is_active():
+            return "none"
+        self.lock_out()
+        last = self.last_attitude
+        thrust = last.thrust * math.cos(last.roll) * math.cos(last.pitch) if last else 0.5
+        self.level_now(self.state().yaw, thrust)
+        return await self._call(self.hold_now)
+
+    async def close(self) -> None:
+        for t in self._tasks:
+            t.cancel()
+        await asyncio.gather(*self._tasks, return_exceptions=True)
+        self._pool.shutdown(wait=False, cancel_futures=True)
+        self._mavsdk.destroy()

@@ -1,0 +1,85 @@
+"""fly's eyes: a thread that turns the newest camera frame into the newest Observation.
+
+Frame -> TrackingDetector -> build_observation (the same vision code the simulator runs), with
+the vehicle state at arrival (the attitude resolves the small tag's pose ambiguity). Only the
+newest frame is ever worked on; a frame that takes long to detect makes the next one be skipped,
+never queued. Times: `capture_time` is the frame's arrival on the fly clock (seconds since the
+flight started), which is what the pilot ages observations against.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import threading
+import time
+from collections.abc import Callable
+
+from tagland.types import Observation, VehicleState
+
+
+class VisionWorker:
+    def __init__(self, source, camera, board, vehicle_state: Callable[[], VehicleState], t0_mono: float,
+                 decimate: float = 1.0, on_frame: Callable[[float], None] | None = None) -> None:
+        from tagland.vision.tracking import TrackingDetector
+
+        self.source, self.camera, self.board = source, camera, board
+        self._state = vehicle_state
+        self._t0 = t0_mono
+        self._on_frame = on_frame
+        self._detector = TrackingDetector(board, decimate=decimate)
+        self._lock = threading.Lock()
+        self._obs: Observation | None = None
+        self.frames = 0
+        self.frames_with_target = 0
+        self.first_detection_t: float | None = None
+        self.detect_s = 0.0
+        self.last_frame = None
+        self.error: str | None = None
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, name="fly-vision", daemon=True)
+
+    def start(self) -> "VisionWorker":
+        self._thread.start()
+        return self
+
+    def stop(self) -> None:
+        self._stop.set()
+        self._thread.join(timeout=3.0)
+
+    def observation(self, vehicle: VehicleState) -> Observation:
+        """The newest observation with the current vehicle state (or an empty one before any frame)."""
+        with self._lock:
+            obs = self._obs
+        if obs is None:
+            return Observation(vehicle=vehicle, image_size=self.camera.size, focal_px=self.camera.fx)
+        return dataclasses.replace(obs, vehicle=vehicle)
+
+    def _run(self) -> None:
+        from tagland.vision.observe import build_observation
+
+        while not self._stop.is_set():
+            frame = self.source.read(timeout_s=0.2)
+            if frame is None:
+                if self.source.ended:
+                    self.error = "camera stream ended"
+                    return
+                continue
+            t = frame.received_mono - self._t0
+            c0 = time.perf_counter()
+            try:
+                dets = self._detector.detect(frame.image, t)
+                obs = build_observation(dets, self._state(), t, self.camera, self.board)
+            except Exception as exc:  # noqa: BLE001 (a bad frame must not kill the eyes; the watchdog sees it)
+                self.error = f"vision: {exc.__class__.__name__}: {exc}"
+                continue
+            self.detect_s += time.perf_counter() - c0
+            with self._lock:
+                self._obs = obs
+                self.frames += 1
+                self.last_frame = frame
+                if obs.detections:
+                    self.frames_with_target += 1
+                    if self.first_detection_t is None:
+                        self.first_detection_t = t
+            if self._on_frame is not None:
+                self._on_frame(frame.received_mono)
