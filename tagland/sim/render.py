@@ -92,7 +92,9 @@ class PlanarRenderer:
         self.board = board
         self._Kinv = np.linalg.inv(camera.K)
         g = ground_texture(ground_seed)
-        self._ground = _mips(g, GROUND_PX_PER_M, GROUND_PX_PER_M, 1.0)
+        # each level is stored as 3 x 3 tiles: shifted by whole tiles, the view stays inside the
+        # texture, so warpPerspective keeps to its fast in-bounds path (BORDER_WRAP only as fallback)
+        self._ground = [(ppm, np.tile(t, (3, 3))) for ppm, t in _mips(g, GROUND_PX_PER_M, GROUND_PX_PER_M, 1.0)]
         top = board_texture(board, BOARD_TOP_PX_PER_M)
         self._board = _mips(top, BOARD_TOP_PX_PER_M, BOARD_MAX_LEVEL_PX_PER_M, BOARD_MIN_LEVEL_PX_PER_M)
         self._tile_m = GROUND_TILE_PX / GROUND_PX_PER_M
@@ -125,8 +127,8 @@ class PlanarRenderer:
             # ground, world z = 0; camera centre reduced modulo the tile so numbers stay small
             depth = -C[2] / max(R[2, 2], 0.2)
             ppm, tex = _pick(self._ground, self.camera.fx / depth)
-            tile = tex.shape[0] / ppm
-            delta = np.array([C[0] % tile, C[1] % tile, C[2]])
+            tile = tex.shape[0] / 3.0 / ppm  # metres per tile
+            delta = np.array([C[0] % tile + tile, C[1] % tile + tile, C[2]])  # camera over the middle tile
             S = np.array([[0.0, ppm, 0.0], [ppm, 0.0, 0.0], [0.0, 0.0, 1.0]])  # (n, e) -> (u = e, v = n)
             Hg = S @ self._plane_map(delta) @ RK
             img = cv2.warpPerspective(tex, Hg, (W, H), flags=flags, borderMode=cv2.BORDER_WRAP)
