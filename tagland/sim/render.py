@@ -186,9 +186,29 @@ def _imperfections(img: np.ndarray, rng, noise_std: float, blur_px: float, expos
         img = cv2.blur(img, (k, k))
     if noise_std > 0.0:
         rng = rng if rng is not None else np.random.default_rng(0)
-        noise = rng.standard_normal(img.shape, dtype=np.float32) * np.float32(noise_std)
-        img = np.clip(img.astype(np.float32) + noise, 0, 255).astype(np.uint8)
+        noise = _noise_window(rng, img.shape) * np.float32(noise_std)
+        img = cv2.convertScaleAbs(img.astype(np.float32) + noise)  # rounds and saturates to 0..255
     return img
+
+
+_NOISE_BANK: np.ndarray | None = None
+
+
+def _noise_window(rng, shape) -> np.ndarray:
+    """Unit Gaussian noise of `shape`: a window at a random offset (and sign) of a fixed bank.
+
+    Drawing 300k normals costs ~3 ms a frame; a window of a seeded 1024x1024 bank costs ~0,
+    and the choice of window comes from `rng`, so a run stays deterministic for its seed.
+    """
+    global _NOISE_BANK
+    h, w = shape
+    if _NOISE_BANK is None or _NOISE_BANK.shape[0] < h or _NOISE_BANK.shape[1] < w:
+        size = max(1024, 2 * max(h, w))
+        _NOISE_BANK = np.random.default_rng(12345).standard_normal((size, size), dtype=np.float32)
+    y = int(rng.integers(0, _NOISE_BANK.shape[0] - h + 1))
+    x = int(rng.integers(0, _NOISE_BANK.shape[1] - w + 1))
+    win = _NOISE_BANK[y:y + h, x:x + w]
+    return -win if rng.random() < 0.5 else win
 
 
 def nadir_rotation(yaw: float = 0.0) -> np.ndarray:

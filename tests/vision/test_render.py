@@ -110,3 +110,15 @@ def test_property_every_detection_sits_on_its_projected_corners(renderer, camera
     big = _project_board_corner(camera, cam, R, deck, 0, board)
     if np.all((big > 2) & (big < [637, 477])):
         assert 0 in [d.tag_id for d in dets]  # the large tag is found whenever it is fully in view
+
+
+def test_noise_is_seeded_and_has_the_asked_std(renderer):
+    args = ([0, 0, -3.0], nadir_rotation(0.0), (0, 0, -0.5, 0))
+    clean = renderer.render(*args).astype(float)
+    a = renderer.render(*args, rng=np.random.default_rng(5), noise_std=3.0)
+    b = renderer.render(*args, rng=np.random.default_rng(5), noise_std=3.0)
+    c = renderer.render(*args, rng=np.random.default_rng(6), noise_std=3.0)
+    assert np.array_equal(a, b) and not np.array_equal(a, c)
+    assert np.std(a - clean) == pytest.approx(3.0, rel=0.1)
+    bright = renderer.render(*args, exposure=1.5).astype(float)
+    assert bright.mean() > 1.3 * clean.mean()
