@@ -58,13 +58,12 @@ def test_board_pose_gives_position_and_heading(renderer, camera, board):
 
 
 def test_ambiguous_small_tag_resolved_by_attitude(renderer, camera, board):
-    """A far small tag: the chosen IPPE solution has its normal along camera +z (nadir gimbal)."""
-    img = renderer.render(np.array([0.3, -0.2, -0.5 - 2.5]), nadir_rotation(0.0), (0, 0, -0.5, 0.0))
+    """A small tag off-centre: IPPE's lower-error solution is tilted ~48 deg; the attitude picks the level one."""
+    img = renderer.render(np.array([-0.42, 0.61, -0.5 - 2.68]), nadir_rotation(-2.65), (0, 0, -0.5, -0.98))
     (d1,) = [d for d in TagDetector(board, decimate=1.0).detect(img) if d.tag_id == 1]
-    p = tag_pose(d1, camera, attitude=VehicleState())
-    assert p.R[:, 2] @ [0, 0, 1] > 0.98
-    tilted_down = nadir_rotation(0.0)  # R_world_from_camera form of the same knowledge
-    assert tag_pose(d1, camera, attitude=tilted_down).R[:, 2] @ [0, 0, 1] > 0.98
+    assert tag_pose(d1, camera).R[:, 2] @ [0, 0, 1] < 0.8  # without attitude: the wrong twin
+    assert tag_pose(d1, camera, attitude=VehicleState()).R[:, 2] @ [0, 0, 1] > 0.99
+    assert tag_pose(d1, camera, attitude=nadir_rotation(-2.65)).R[:, 2] @ [0, 0, 1] > 0.99  # R_world_from_camera
 
 
 def test_build_observation_fills_centre_pose_and_sizes(renderer, camera, board):
