@@ -19,6 +19,7 @@ import multiprocessing
 import os
 import re
 import signal
+import threading
 import time
 from collections import deque
 from contextlib import contextmanager
@@ -57,16 +58,24 @@ def run_chunk(trial_fn: TrialFn, chunk: list[Trial]) -> list[Result]:
     return out
 
 
-def _init_local_worker() -> None:
+def _init_local_worker(parent_pid: int) -> None:
     # The parent owns Ctrl-C (it cancels and terminates us); one thread per process since the
     # processes already fill the cores.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    threading.Thread(target=_exit_with_parent, args=(parent_pid,), daemon=True, name="parent-watch").start()
     try:
         import cv2
 
         cv2.setNumThreads(1)
     except ImportError:  # pragma: no cover
         pass
+
+
+def _exit_with_parent(parent_pid: int) -> None:
+    """A killed batch (kill -9) must not leave its workers behind, blocked on a queue forever."""
+    while os.getppid() == parent_pid:
+        time.sleep(0.5)
+    os._exit(0)
 
 
 class LocalPool:
@@ -80,7 +89,8 @@ class LocalPool:
 
     def _new(self) -> None:
         self.executor = cf.ProcessPoolExecutor(
-            max_workers=self.slots, mp_context=multiprocessing.get_context("spawn"), initializer=_init_local_worker
+            max_workers=self.slots, mp_context=multiprocessing.get_context("spawn"), initializer=_init_local_worker,
+            initargs=(os.getpid(),),
         )
 
     def submit(self, fn: Callable, *args: Any) -> cf.Future:
