@@ -9,8 +9,10 @@ Structure follows PX4's multicopter stack (mc_pos_control -> mc_att_control -> m
 - attitude P on the rotation error (MC_ROLL_P = MC_PITCH_P 6.5, MC_YAW_P 2.8), rate limits
   MC_ROLLRATE_MAX = MC_PITCHRATE_MAX 220 deg/s, MC_YAWRATE_MAX 200 deg/s;
 - rate PI in physical units (angular acceleration per rate error, times the inertia): PX4's
-  MC_*RATE_P are normalised by the airframe's control effectiveness, ours are chosen for a
-  ~20 rad/s rate loop, which with the attitude P gives the ~0.15 s attitude lag of a PX4 multicopter;
+  MC_*RATE_P/I are normalised by the airframe's control effectiveness, ours are chosen for a
+  ~20 rad/s rate loop, which with the attitude P gives the ~0.15 s attitude lag of a PX4 multicopter,
+  and an integrator strong enough to hold the attitude against the rotor-drag pitching moment
+  (rotors 0.125 m above the CoM: ~0.4 N m per m/s of airspeed);
 - control allocation: least-squares inverse of the rotor effectiveness matrix, desaturated by
   shifting collective thrust (roll/pitch first), motor commands linear in thrust
   (PX4's THR_MDL_FAC compensation of the w^2 thrust curve).
@@ -66,8 +68,8 @@ class FlightControllerParams:
     att_p: tuple[float, float, float] = (6.5, 6.5, 2.8)
     rate_max_deg: tuple[float, float, float] = (220.0, 220.0, 200.0)
     rate_p: tuple[float, float, float] = (20.0, 20.0, 10.0)  # 1/s
-    rate_i: tuple[float, float, float] = (10.0, 10.0, 5.0)  # 1/s^2
-    rate_i_lim: float = 5.0  # rad/s^2
+    rate_i: tuple[float, float, float] = (40.0, 40.0, 20.0)  # 1/s^2 (I/P ~ 2 /s; PX4 MC_*RATE_I/P ~ 1.3)
+    rate_i_lim: float = 30.0  # rad/s^2, ~1 N m (PX4 MC_*R_INT_LIM 0.3 of the torque authority)
     thr_min: float = 0.12  # MPC_THR_MIN
     offboard_loss_timeout: float = 1.0  # COM_OF_LOSS_T
     offboard_loss_action: str = "hold"  # "hold" or "land"
@@ -267,7 +269,7 @@ class FlightController:
         return self._allocate(self.force_of_thrust(collective) if collective > 0 else 0.0, tx, ty, tz)
 
     def _position_control(self, k: Kinematics) -> tuple[np.ndarray, float]:
-        c, dt = self.c, self.dt
+        c, dt = self.c, 1.0 / POSITION_HZ
         sp = self._pos_sp
         if self.mode == FlightMode.TAKEOFF:
             target_z = self.home[2] - self._takeoff_alt
@@ -289,7 +291,7 @@ class FlightController:
         gains_i = np.array([c.xy_vel_i, c.xy_vel_i, c.z_vel_i])
         if self.landed or self.ground_contact:
             err = np.array([0.0, 0.0, err[2]])
-        self._vel_int = np.clip(self._vel_int + gains_i * err * dt, -5.0, 5.0)
+        self._vel_int = np.clip(self._vel_int + gains_i * err * dt, -5.0, 5.0)  # dt: position-loop period
         acc = gains_p * err + self._vel_int
         g = self.p.gravity
         force = np.array([acc[0], acc[1], acc[2] - g])  # specific force wanted, NED

@@ -11,6 +11,8 @@ Built on `tagland.sim.world.SimWorld` (the same simulator `tagland sim --mavlink
   Frames between pilot steps are rendered only for the video; a separate overlay detector
   annotates them, so the flight is identical with and without video.
 - `scenario.dropout`: the probability that a pilot frame's detections are lost.
+`first_detection_s` is the first frame with the board once the pilot searches (the paper starts
+detection after the climb to 8 m); `time_to_land_s` runs from there to touchdown.
 Randomness (image noise, dropouts, gusts, estimator bias, ground texture) comes from the seed.
 
 With `out_dir`, everything is written into a temporary directory beside it and renamed into
@@ -166,7 +168,7 @@ def _fly(sc, pcfg, Pilot, apply_setpoint, build_observation, video_dir: Path | N
     n_max = math.ceil(sc.max_duration / dt)
     sp = None
     status = pilot.status
-    first_detection = None
+    first_detection = first_seen = None
     pilot_dets: dict[int, list] = {}
     verdict = None
     for n in range(n_max + 1):
@@ -181,8 +183,10 @@ def _fly(sc, pcfg, Pilot, apply_setpoint, build_observation, video_dir: Path | N
                 if sc.dropout > 0.0 and drop_rng.random() < sc.dropout:
                     dets = []
                 pilot_dets[kf] = dets
-                if dets and first_detection is None:
-                    first_detection = cap
+                if dets and first_seen is None:
+                    first_seen = cap
+                if dets and first_detection is None and status.state not in ("init", "takeoff"):
+                    first_detection = cap  # the paper starts detection once it loiters at altitude
             obs = build_observation(dets, fc.state(), cap, camera, board)
             sp = pilot.step(obs, t)
             status = pilot.status
@@ -208,7 +212,9 @@ def _fly(sc, pcfg, Pilot, apply_setpoint, build_observation, video_dir: Path | N
         writer.close()
     if progress is not None:
         progress(1.0)
-    return _summary(sc, pcfg, world, judge, verdict, first_detection, pilot, fc), telem, writer
+    summary = _summary(sc, pcfg, world, judge, verdict, first_detection, pilot, fc)
+    summary["first_tag_in_view_s"] = round(first_seen, 3) if first_seen is not None else None
+    return summary, telem, writer
 
 
 def _summary(sc, pcfg, world, judge, verdict, first_detection, pilot, fc) -> dict:
