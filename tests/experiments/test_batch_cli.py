@@ -130,6 +130,17 @@ def test_rerun_resumes_and_more_trials_extend(tmp_path, fake, capsys):
     assert "holds a different batch" in _one_error_line(capsys)
 
 
+def _wait_group_gone(pgid, timeout):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        try:
+            os.killpg(pgid, 0)
+        except ProcessLookupError:
+            return
+        time.sleep(0.1)
+    raise AssertionError("worker processes outlived the killed batch")
+
+
 def _run_and_kill(out, trials, sig, wait_rows):
     cmd = [sys.executable, str(FAKE_CLI), "slow", "batch", "--out", str(out), "--trials", str(trials),
            "--compare", "profile=linear,table", "--set", "max_duration=100", "-j", "2", "--chunk-size", "2", "--no-progress"]
@@ -141,11 +152,10 @@ def _run_and_kill(out, trials, sig, wait_rows):
                 break
             assert proc.poll() is None, proc.communicate()
             time.sleep(0.05)
-        if sig == signal.SIGKILL:
-            os.killpg(proc.pid, signal.SIGKILL)  # the batch and its workers die at once, like a lost machine
-        else:
-            os.kill(proc.pid, sig)  # Ctrl-C to the batch only
+        os.kill(proc.pid, sig)  # kill -9 or Ctrl-C, to the batch process only
         _, err = proc.communicate(timeout=30)
+        if sig == signal.SIGKILL:  # its orphaned workers must not linger
+            _wait_group_gone(proc.pid, timeout=10)
     finally:
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)
@@ -156,11 +166,11 @@ def _run_and_kill(out, trials, sig, wait_rows):
 @pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGINT])
 def test_kill_and_resume_loses_nothing_and_duplicates_nothing(tmp_path, sig):
     out = tmp_path / "k"
-    trials = 40  # 80 trials of 100 ms on 2 workers, 2 per task: ~4 s in all, rows arriving steadily
-    rc, err, cmd = _run_and_kill(out, trials, sig, wait_rows=10)
+    trials = 24  # 48 trials of 100 ms on 2 workers, 2 per task: ~2.5 s in all, rows arriving steadily
+    rc, err, cmd = _run_and_kill(out, trials, sig, wait_rows=8)
     before = (out / "trials.csv").read_text()
     n_before = len(_ids(out))
-    assert 10 <= n_before < 2 * trials, "the kill came too late to test anything"
+    assert 8 <= n_before < 2 * trials, "the kill came too late to test anything"
     if sig == signal.SIGINT:
         assert rc == 130 and err.strip().count("\n") == 0 and "rerun the same command to resume" in err, err
         assert f"holds {n_before}/{2 * trials} trials" in err
