@@ -17,7 +17,7 @@ import asyncio
 import time
 from pathlib import Path
 
-from tagland.types import FlightMode, HoldSetpoint, IdleSetpoint
+from tagland.types import AttitudeSetpoint, FlightMode, HoldSetpoint, IdleSetpoint
 from tagland.vehicles.flight_log import FlightLog
 from tagland.vehicles.mavsdk_link import FlyError
 from tagland.vehicles.vision_worker import VisionWorker
@@ -107,6 +107,8 @@ class FlightLoop:
             obs = self.vision.observation(vs)
             sp = self.pilot.step(obs, t)
             st = self.pilot.status
+            if not isinstance(sp, AttitudeSetpoint):
+                self.watchdog.set_active(False)  # leaving offboard: a mode command may wait for its ACK
             await self.link.apply(sp)
             self.steps += 1
             self.watchdog.feed_pilot()

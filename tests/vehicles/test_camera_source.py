@@ -1,0 +1,48 @@
+"""Camera sources: a video file plays at its frame rate; the MJPEG stream is read as a real one."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import pytest
+
+from tagland.errors import UserError
+from tagland.vehicles.camera_source import CameraSource, classify
+from tests.vehicles.fly_harness import SyntheticCamera
+
+
+def test_classify():
+    assert classify("0") == ("device", 0)
+    assert classify("/dev/video2") == ("device", "/dev/video2")
+    assert classify("http://127.0.0.1:8554/camera.mjpg")[0] == "url"
+    with pytest.raises(UserError, match="unsupported URL scheme"):
+        classify("gopher://x")
+
+
+def test_file_plays_at_its_frame_rate(tmp_path):
+    import cv2
+
+    path = tmp_path / "clip.avi"
+    w = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"MJPG"), 20.0, (64, 48))
+    for i in range(12):
+        w.write(np.full((48, 64, 3), 20 * i, np.uint8))
+    w.release()
+    src = CameraSource.open(str(path))
+    t0 = time.monotonic()
+    frames = []
+    while (f := src.read(timeout_s=1.0)) is not None:
+        frames.append(f)
+    src.close()
+    assert src.ended and frames[0].image.shape == (48, 64)
+    assert 0.4 < time.monotonic() - t0 < 1.2  # 12 frames at 20 fps, not as fast as it decodes
+
+
+def test_mjpeg_stream_round_trip():
+    with SyntheticCamera(size=(160, 120)) as cam:
+        src = CameraSource.open(cam.url)
+        f1 = src.read(timeout_s=2.0)
+        f2 = src.read(timeout_s=2.0)
+        src.close()
+    assert f1.image.shape == (120, 160) and f2.index > f1.index
+    assert abs(float(f1.image.mean()) - 100.0) < 5.0

@@ -1,0 +1,91 @@
+"""Bad input to `tagland fly` exits 2 with one line, before anything is armed."""
+
+from __future__ import annotations
+
+import socket
+
+import numpy as np
+import pytest
+
+from tagland.cli.main import main
+from tests.vehicles.fake_vehicle import ServedFake, free_udp_port
+
+
+@pytest.fixture(scope="module")
+def video(tmp_path_factory):
+    import cv2
+
+    path = tmp_path_factory.mktemp("cam") / "clip.avi"
+    w = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"MJPG"), 30.0, (64, 48))
+    for i in range(30):
+        w.write(np.full((48, 64, 3), i * 5, np.uint8))
+    w.release()
+    assert path.stat().st_size > 0
+    return str(path)
+
+
+def _run(capsys, argv):
+    rc = main(["fly", *argv])
+    err = capsys.readouterr().err.strip().splitlines()
+    return rc, err
+
+
+def _free_tcp_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.mark.parametrize("url", ["foo", "udp:/x", "udpin://127.0.0.1:99999", "udpout://:14540", "http://1.2.3.4:5"])
+def test_unparseable_url(capsys, video, url):
+    rc, err = _run(capsys, ["--connect", url, "--camera", video])
+    assert rc == 2 and len(err) == 1 and err[0].startswith("tagland: error: --connect")
+
+
+def test_nothing_answering_within_the_timeout(capsys, video):
+    rc, err = _run(capsys, ["--connect", f"udpin://127.0.0.1:{free_udp_port()}", "--camera", video,
+                            "--connect-timeout", "1"])
+    assert rc == 2 and len(err) == 1 and "no autopilot answered within 1 s" in err[0]
+
+
+def test_port_already_taken(capsys, video):
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.bind(("127.0.0.1", 0))
+        rc, err = _run(capsys, ["--connect", f"udpin://127.0.0.1:{s.getsockname()[1]}", "--camera", video,
+                                "--connect-timeout", "1"])
+    assert rc == 2 and len(err) == 1 and "--connect" in err[0]
+
+
+def _bad_cameras(tmp_path):
+    text = tmp_path / "notes.mp4"
+    text.write_text("this is not a video\n")
+    return {
+        "missing": (str(tmp_path / "nope.mp4"), "no such"),
+        "directory": (str(tmp_path), "directory"),
+        "text file": (str(text), "cannot open"),
+        "dead url": (f"http://127.0.0.1:{_free_tcp_port()}/camera.mjpg", "--camera"),
+        "bad scheme": ("ftp://127.0.0.1/x", "unsupported URL scheme"),
+    }
+
+
+@pytest.mark.parametrize("case", ["missing", "directory", "text file", "dead url", "bad scheme"])
+def test_camera_that_does_not_open_arms_nothing(capsys, tmp_path, case):
+    spec, words = _bad_cameras(tmp_path)[case]
+    port = free_udp_port()
+    with ServedFake(port) as vehicle:  # a vehicle is there and would answer
+        rc, err = _run(capsys, ["--connect", f"udpin://127.0.0.1:{port}", "--camera", spec, "--camera-timeout", "3"])
+        assert vehicle.ap.calls == [] and not vehicle.ap.armed
+    assert rc == 2 and len(err) == 1 and err[0].startswith("tagland: error: --camera") and words in err[0]
+
+
+def test_out_dir_not_empty(capsys, tmp_path, video):
+    (tmp_path / "x").write_text("keep me")
+    rc, err = _run(capsys, ["--connect", f"udpin://127.0.0.1:{free_udp_port()}", "--camera", video,
+                            "--out", str(tmp_path)])
+    assert rc == 2 and len(err) == 1 and "--out" in err[0]
+    assert [p.name for p in tmp_path.iterdir()] == ["x"]
+
+
+def test_bad_flag_values(capsys, video):
+    rc, err = _run(capsys, ["--connect", "udpin://127.0.0.1:14540", "--camera", video, "--on-interrupt", "dance"])
+    assert rc == 2 and len(err) == 1 and "on_interrupt" in err[0]

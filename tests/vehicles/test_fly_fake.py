@@ -1,0 +1,139 @@
+"""`tagland fly`'s machinery (MAVSDK link, watchdog, link loss, Ctrl-C) against the fake vehicle,
+over the real MAVSDK client and real loopback UDP. The pilot is scripted here (take off, then a
+constant 20 deg roll in offboard) so that no vision is needed; the real pilot flies the
+simulator in test_fly_sim.py."""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import math
+import threading
+import time
+
+import pytest
+
+from tagland.config.fly import FlyConfig, WatchdogConfig
+from tagland.types import FlightMode
+from tagland.vehicles.fly import fly, fly_async
+from tagland.vehicles.mavsdk_link import FlyError
+from tests.vehicles.fake_vehicle import ServedFake, free_udp_port
+from tests.vehicles.fly_harness import ScriptedPilot, SyntheticCamera
+from tests.vehicles.udp_proxy import UdpProxy
+
+
+def _cfg(port: int, camera: str, out, **kw) -> FlyConfig:
+    return FlyConfig(connect=f"udpin://127.0.0.1:{port}", camera=camera, out=str(out), connect_timeout_s=5.0,
+                     max_duration_s=30.0, **kw)
+
+
+def _when(pred, timeout: float) -> float | None:
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout:
+        if pred():
+            return time.monotonic()
+        time.sleep(0.005)
+    return None
+
+
+def _first_level_after(history, t_start: float, tol_deg: float = 2.0) -> float | None:
+    """monotonic time after t_start from which |roll| and |pitch| stay below tol."""
+    level_since = None
+    for t, r, p, _ in history:
+        if t < t_start:
+            continue
+        if abs(math.degrees(r)) < tol_deg and abs(math.degrees(p)) < tol_deg:
+            level_since = t if level_since is None else level_since
+        else:
+            level_since = None
+    return level_since
+
+
+def test_stalled_pilot_loop_is_levelled_then_held(tmp_path):
+    port = free_udp_port()
+    pilot = ScriptedPilot(stall_after_s=1.0, stall_s=2.0)
+    with ServedFake(port) as vehicle, SyntheticCamera() as cam:
+        with pytest.raises(FlyError, match="watchdog: pilot loop stalled"):
+            fly(_cfg(port, cam.url, tmp_path / "fly"), pilot_factory=lambda cfg, hover: pilot, say=lambda s: None)
+        history = list(vehicle.history)
+        mode = vehicle.ap.mode
+    summary = json.loads((tmp_path / "fly" / "summary.json").read_text())
+    assert summary["outcome"] == "watchdog"
+    assert summary["watchdog"]["action"] == "hold"
+    assert mode == FlightMode.HOLD
+    stall = pilot.stall_started
+    before = [r for t, r, p, m in history if t < stall and m == "offboard"]
+    assert before and math.degrees(before[-1]) > 15.0  # it was really flying the 20 deg roll
+    level_at = _first_level_after(history, stall)
+    print(f"\nwatchdog: level commanded {summary['watchdog']['reaction_s']:.3f} s after the last pilot step; "
+          f"vehicle level (<2 deg) {level_at - stall:.3f} s after the stall began")
+    assert level_at is not None and level_at - stall < 0.5, f"levelled {level_at - stall:.3f} s after the stall"
+    assert 0.0 < summary["watchdog"]["reaction_s"] < 0.45
+    assert (tmp_path / "fly" / "telemetry.csv").read_text().count("\n") > 10
+
+
+def test_camera_stall_is_levelled_then_held(tmp_path):
+    port = free_udp_port()
+    pilot = ScriptedPilot()
+    with ServedFake(port) as vehicle, SyntheticCamera() as cam:
+        def freeze():
+            if _when(lambda: vehicle.ap.mode == FlightMode.OFFBOARD, 15.0):
+                time.sleep(1.0)
+                cam.freeze.set()
+        threading.Thread(target=freeze, daemon=True).start()
+        with pytest.raises(FlyError, match="watchdog: camera stalled"):
+            fly(_cfg(port, cam.url, tmp_path / "fly"), pilot_factory=lambda cfg, hover: pilot, say=lambda s: None)
+        assert vehicle.ap.mode == FlightMode.HOLD
+        assert abs(vehicle.ap.target[0]) < 1e-6  # the last attitude it was sent is level
+
+
+def test_link_loss_vehicle_fails_safe_and_fly_exits_cleanly(tmp_path):
+    vport, cport = free_udp_port(), free_udp_port()
+    pilot = ScriptedPilot()
+    with UdpProxy(vport, cport) as proxy, ServedFake(vport) as vehicle, SyntheticCamera() as cam:
+        marks = {}
+
+        def cut():
+            if _when(lambda: vehicle.ap.mode == FlightMode.OFFBOARD, 15.0):
+                time.sleep(1.0)
+                proxy.cut.set()
+                marks["cut"] = time.monotonic()
+                marks["hold"] = _when(lambda: vehicle.ap.mode == FlightMode.HOLD, 5.0)
+        th = threading.Thread(target=cut, daemon=True)
+        th.start()
+        t0 = time.monotonic()
+        with pytest.raises(FlyError, match="link lost") as err:
+            fly(_cfg(cport, cam.url, tmp_path / "fly"), pilot_factory=lambda cfg, hover: pilot, say=lambda s: None)
+        ended = time.monotonic()
+        th.join(timeout=6)
+    assert "\n" not in str(err.value)
+    assert marks.get("hold") is not None, "the vehicle did not fail safe"
+    print(f"\nlink cut: vehicle in HOLD after {marks['hold'] - marks['cut']:.2f} s, fly ended after "
+          f"{ended - marks['cut']:.2f} s: {err.value}")
+    assert 0.8 < marks["hold"] - marks["cut"] < 1.6  # PX4's COM_OF_LOSS_T = 1 s
+    assert vehicle.server.failsafes and vehicle.server.failsafes[0].action == FlightMode.HOLD
+    assert ended - marks["cut"] < 8.0  # MAVSDK's heartbeat timeout, then fly ends
+    summary = json.loads((tmp_path / "fly" / "summary.json").read_text())
+    assert summary["outcome"] == "link_lost" and ended - t0 < 30
+
+
+def test_ctrl_c_levels_and_leaves_offboard_into_hold(tmp_path):
+    port = free_udp_port()
+    pilot = ScriptedPilot()
+
+    async def run(vehicle):
+        task = asyncio.ensure_future(fly_async(_cfg(port, cam.url, tmp_path / "fly"),
+                                               lambda cfg, hover: pilot, lambda s: None))
+        t0 = time.monotonic()
+        while vehicle.ap.mode != FlightMode.OFFBOARD and time.monotonic() - t0 < 15:
+            await asyncio.sleep(0.02)
+        await asyncio.sleep(1.0)
+        task.cancel()  # what asyncio.run does on SIGINT
+        return await task
+
+    with ServedFake(port) as vehicle, SyntheticCamera() as cam:
+        summary = asyncio.run(run(vehicle))
+        assert vehicle.ap.mode == FlightMode.HOLD
+        assert abs(vehicle.ap.target[0]) < 1e-6 and abs(vehicle.ap.target[1]) < 1e-6
+    assert summary["outcome"] == "interrupted"
+    assert "HOLD" in summary["reason"]
