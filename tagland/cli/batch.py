@@ -109,6 +109,9 @@ def batch(
     doc = report.write_summary(out, summary, plan.definition(), run_info)
     path = report.write_report(out, rows, doc, series)
     typer.echo(_headline(out, doc, elapsed, stats.finished) + f"; report {path}")
+    if len(arms) > 1:
+        for arm, a in doc["arms"].items():
+            typer.echo(f"  {arm}: {_arm_line(a)}")
     if stats.lost:
         print(f"tagland: {len(stats.lost)} trials lost to dead workers ({', '.join(stats.lost[:5])}"
               f"{'...' if len(stats.lost) > 5 else ''}); rerun the same command to retry them", file=sys.stderr)
@@ -122,6 +125,16 @@ def _headline(out: Path, doc: dict[str, Any], elapsed: float, ran: int) -> str:
     rate = "-" if doc["success_rate"] is None else f"{100 * doc['success_rate']:.1f}% [{100 * lo:.1f}, {100 * hi:.1f}]"
     off = "-" if p95 is None else f"{p95:.3f} m"
     return f"{out}: {doc['trials']} trials ({ran} run now in {elapsed:.1f} s), success {rate}, offset p95 {off}"
+
+
+def _arm_line(a: dict[str, Any]) -> str:
+    if not a["trials"]:
+        return "no trials"
+    lo, hi = a["success_rate_ci95"]
+    off, ttl = a["touchdown_offset_m"], a["time_to_land_s"]
+    fmt = lambda x, f="{:.3f}": "-" if x is None else f.format(x)  # noqa: E731
+    return (f"success {100 * a['success_rate']:.1f}% [{100 * lo:.1f}, {100 * hi:.1f}] ({a['successes']}/{a['trials']}), "
+            f"offset median {fmt(off['median'])} p95 {fmt(off['p95'])} m, time to land median {fmt(ttl['median'], '{:.1f}')} s")
 
 
 class _Progress:
