@@ -178,6 +178,8 @@ class FlightController:
             self.armed = True
             if self._est is not None and self.landed:
                 self.home = self._est.pos.copy()  # PX4 sets home where it arms
+            if self.landed:  # armed on the ground (MAVSDK arms, then takes off): COM_DISARM_PRFLT 10 s
+                self._landed_at = self.now + 10.0 - self.c.disarm_after_land
             self._rate_i_f = [0.0, 0.0, 0.0]
             self._vel_int[:] = 0.0
             self._log("armed")

@@ -6,6 +6,8 @@ URLs (MAVSDK's spelling, so one vocabulary serves `tagland sim` and `tagland fly
   the peer's replies come back to our ephemeral port.
 - `udpin://HOST:PORT`: listen on HOST:PORT, answer whoever last sent to us.
 - `tcpout://HOST:PORT`, `tcpin://HOST:PORT`: the same over TCP.
+- `udp://HOST:PORT` = udpout (PX4 SITL's habit of sending to the companion's port);
+  `udp://:PORT` = udpin on all interfaces (MAVSDK's legacy spelling of a listening port).
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ os.environ.setdefault("MAVLINK20", "1")  # PX4 speaks MAVLink 2; must be set bef
 
 from tagland.errors import UserError
 
-_URL = re.compile(r"^(udpin|udpout|tcpin|tcpout)://([A-Za-z0-9_.\-]*|\[[0-9a-fA-F:]+\]):(\d{1,5})$")
+_URL = re.compile(r"^(udp|udpin|udpout|tcpin|tcpout)://([A-Za-z0-9_.\-]*|\[[0-9a-fA-F:]+\]):(\d{1,5})$")
 
 
 @dataclass(frozen=True)
@@ -40,15 +42,17 @@ def parse_link_url(url: str, what: str = "--mavlink") -> LinkUrl:
     m = _URL.match(url.strip())
     if not m:
         raise UserError(
-            f"{what} {url!r}: not a MAVLink URL (expected udpin://HOST:PORT, udpout://HOST:PORT, "
-            "tcpin://HOST:PORT or tcpout://HOST:PORT)"
+            f"{what} {url!r}: not a MAVLink URL (expected udpout://HOST:PORT, udpin://HOST:PORT, "
+            "udp://HOST:PORT, tcpin://HOST:PORT or tcpout://HOST:PORT)"
         )
-    port = int(m.group(3))
+    scheme, host, port = m.group(1), m.group(2), int(m.group(3))
+    if scheme == "udp":
+        scheme = "udpout" if host else "udpin"
     if not 0 < port < 65536:
         raise UserError(f"{what} {url!r}: port {port} out of range 1..65535")
-    if m.group(1) in ("udpout", "tcpout") and not m.group(2):
-        raise UserError(f"{what} {url!r}: {m.group(1)} needs a host to send to")
-    return LinkUrl(m.group(1), m.group(2).strip("[]"), port)
+    if scheme in ("udpout", "tcpout") and not host:
+        raise UserError(f"{what} {url!r}: {scheme} needs a host to send to")
+    return LinkUrl(scheme, host.strip("[]"), port)
 
 
 # Default PX4 stream rates on a companion/GCS link (Hz), changed by MAV_CMD_SET_MESSAGE_INTERVAL.

@@ -34,6 +34,12 @@ def test_bad_link_urls(bad):
         parse_link_url(bad)
 
 
+def test_link_url_spellings():
+    assert str(parse_link_url("udp://127.0.0.1:14540")) == "udpout://127.0.0.1:14540"  # PX4 SITL style
+    assert str(parse_link_url("udp://:14540")) == "udpin://:14540"  # MAVSDK's legacy listening spelling
+    assert parse_link_url("tcpout://localhost:5760").pymavlink_device() == "tcp:localhost:5760"
+
+
 async def _fly_fake(port: int, served: ServedFake) -> dict:
     from mavsdk.asyncio import Configuration, ComponentType, Mavsdk
     from mavsdk.asyncio.plugins.action import ActionAsync, ActionError
