@@ -58,16 +58,25 @@ def _make_detector(board):
 
 
 def check_out_dir(out_dir: Path) -> None:
-    """Fail before anything runs if `out_dir` cannot be created (UserError naming it)."""
+    """Fail before anything runs if `out_dir` cannot be created (UserError naming it).
+
+    Probes the nearest existing ancestor by creating (and removing) a temporary directory in it,
+    which also catches what permission bits do not show (root on a read-only or virtual file system).
+    """
+    import tempfile
+
     out_dir = Path(out_dir)
     if out_dir.exists() and (not out_dir.is_dir() or any(out_dir.iterdir())):
         raise UserError(f"--out {out_dir}: exists and is not an empty directory")
-    parent = out_dir.parent
-    probe = parent
+    probe = out_dir.parent
     while not probe.exists():
         probe = probe.parent
-    if not probe.is_dir() or not os.access(probe, os.W_OK | os.X_OK):
-        raise UserError(f"--out {out_dir}: cannot write in {probe}")
+    if not probe.is_dir():
+        raise UserError(f"--out {out_dir}: {probe} is not a directory")
+    try:
+        os.rmdir(tempfile.mkdtemp(prefix=".tagland-probe-", dir=probe))
+    except OSError as exc:
+        raise UserError(f"--out {out_dir}: cannot write in {probe} ({exc.strerror or exc.__class__.__name__})") from None
 
 
 class _Frames:
@@ -117,10 +126,13 @@ def simulate(scenario, out_dir: Path | None = None, *, video: bool = True,
     tmp = None
     if out_dir is not None:
         check_out_dir(out_dir)
-        out_dir.parent.mkdir(parents=True, exist_ok=True)
-        tmp = out_dir.parent / f".{out_dir.name}.partial-{os.getpid()}"
-        shutil.rmtree(tmp, ignore_errors=True)
-        tmp.mkdir()
+        try:
+            out_dir.parent.mkdir(parents=True, exist_ok=True)
+            tmp = out_dir.parent / f".{out_dir.name}.partial-{os.getpid()}"
+            shutil.rmtree(tmp, ignore_errors=True)
+            tmp.mkdir()
+        except OSError as exc:
+            raise UserError(f"--out {out_dir}: cannot create it ({exc.strerror or exc.__class__.__name__})") from None
     try:
         summary, telem, writer_frames = _fly(sc, pcfg, Pilot, apply_setpoint, build_observation, tmp if video else None,
                                              progress)
