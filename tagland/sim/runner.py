@@ -13,7 +13,8 @@ Built on `tagland.sim.world.SimWorld` (the same simulator `tagland sim --mavlink
 - `scenario.dropout`: the probability that a pilot frame's detections are lost.
 `first_detection_s` is the first frame with the board once the pilot searches (the paper starts
 detection after the climb to 8 m); `time_to_land_s` runs from there to touchdown.
-Randomness (image noise, dropouts, gusts, estimator bias, ground texture) comes from the seed.
+Randomness (image noise, dropouts, gusts, estimator bias, which of 16 ground textures) comes
+from the seed.
 
 With `out_dir`, everything is written into a temporary directory beside it and renamed into
 place at the end: summary.json, telemetry.csv, fig9_plan.png, fig10_height.png,
@@ -119,7 +120,7 @@ def simulate(scenario, out_dir: Path | None = None, *, video: bool = True,
     from tagland.vehicles.autopilot import apply_setpoint
     from tagland.vision.observe import build_observation
 
-    wall0 = time.perf_counter()
+    wall0, cpu0 = time.perf_counter(), time.process_time()
     sc = scenario
     pcfg = pilot_config(sc.controller, sc.profile, {"mission": {"takeoff_altitude_m": sc.start_altitude}}, "scenario")
     out_dir = Path(out_dir) if out_dir is not None else None
@@ -138,6 +139,7 @@ def simulate(scenario, out_dir: Path | None = None, *, video: bool = True,
                                              progress)
         summary["wall_time_s"] = round(time.perf_counter() - wall0, 3)
         summary["real_time_factor"] = round(summary["sim_time_s"] / max(summary["wall_time_s"], 1e-9), 2)
+        summary["cpu_time_s"] = round(time.process_time() - cpu0, 3)  # this process's CPU, all threads
         if tmp is not None:
             from tagland.sim.figures import write_figures
 

@@ -23,6 +23,7 @@ Frames: world NED and body FRD outside this module; MuJoCo works in NWU / FLU in
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -37,6 +38,20 @@ from tagland.sim.rover import RoverState, path_from_scenario
 from tagland.sim.wind import Wind
 
 _S = np.array([1.0, -1.0, -1.0])  # NWU <-> NED and FLU <-> FRD are both diag(1, -1, -1)
+
+
+GROUND_PATTERNS = 16  # the seed picks one of this many ground textures (built once per process)
+
+
+@functools.lru_cache(maxsize=4)
+def _renderer(ground_seed: int):
+    """Planar renderer of the default camera and board; building its ground texture takes ~0.5 s,
+    so a process running many flights (Monte Carlo) reuses it. Rendering itself is stateless."""
+    from tagland.sim.render import PlanarRenderer
+    from tagland.vision.board import default_board
+    from tagland.vision.camera import default_camera
+
+    return PlanarRenderer(default_camera(), default_board(), ground_seed=ground_seed)
 
 
 @dataclass(frozen=True)
@@ -274,12 +289,8 @@ class SimWorld:
 
     def render_at(self, cam_pos, R_wc, deck_pose, rng=None) -> np.ndarray:
         if self._renderer is None:
-            from tagland.sim.render import PlanarRenderer
-            from tagland.vision.board import default_board
-            from tagland.vision.camera import default_camera
-
-            self.camera, self.board = default_camera(), default_board()
-            self._renderer = PlanarRenderer(self.camera, self.board, ground_seed=self.scenario.seed)
+            self._renderer = _renderer(self.scenario.seed % GROUND_PATTERNS)
+            self.camera, self.board = self._renderer.camera, self._renderer.board
         sc = self.scenario
         return self._renderer.render(cam_pos, R_wc, deck_pose=deck_pose, rng=rng, noise_std=sc.image_noise,
                                      blur_px=sc.image_blur, exposure=sc.exposure)

@@ -14,7 +14,7 @@ from tagland.sim.runner import simulate
 
 pytestmark = pytest.mark.slow
 
-_VOLATILE = {"wall_time_s", "real_time_factor", "files"}
+_VOLATILE = {"wall_time_s", "real_time_factor", "cpu_time_s", "files"}
 
 
 def _stable(summary: dict) -> dict:
