@@ -60,6 +60,12 @@ class TagDetector:
                              quad_sigma=0.0, refine_edges=int(self.refine_edges),
                              decode_sharpening=float(decode_sharpening))
 
+    @classmethod
+    def from_config(cls, cfg, board: Board | None = None) -> "TagDetector":
+        """From a validated `tagland.config.vision.DetectorConfig`."""
+        return cls(board, decimate=cfg.decimate, refine_edges=cfg.refine_edges, nthreads=cfg.nthreads,
+                   decode_sharpening=cfg.decode_sharpening, max_hamming=cfg.max_hamming)
+
     def detect_raw(self, gray: np.ndarray, offset_xy: tuple[float, float] = (0.0, 0.0)) -> list[Detection]:
         """Detect in `gray` (a crop whose top-left pixel is at `offset_xy` of the full frame)."""
         img = np.ascontiguousarray(gray, dtype=np.uint8)
