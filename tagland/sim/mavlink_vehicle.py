@@ -119,13 +119,20 @@ def serve(
         raise _Stop()
 
     old_term = signal.signal(signal.SIGTERM, on_term) if _main_thread() else None
+    if camera is not None:
+        world.render_camera(rng)  # builds the renderer (ground texture: ~1 s) before the clock starts
     judge = Judge()
     verdict, ended_at, offboard_t = None, None, None
     t_wall0 = time.monotonic()
     next_frame, next_log = 0.0, 0.0
+    max_gap, last_wall, stalls = 0.0, t_wall0, []
     try:
         while True:
-            world.advance(time.monotonic() - t_wall0)
+            wall_now = time.monotonic()
+            if wall_now - last_wall > 0.2 and len(stalls) < 20:  # this process was starved: say when
+                stalls.append((round(world.time, 2), round(wall_now - last_wall, 3)))
+            max_gap, last_wall = max(max_gap, wall_now - last_wall), wall_now
+            world.advance(wall_now - t_wall0)
             t = world.time
             server.step(t)
             vs = ap.state()
@@ -175,6 +182,8 @@ def serve(
         "sim_time_s": world.time,
         "wall_time_s": wall,
         "real_time_factor": world.time / wall if wall > 0 else None,
+        "max_loop_gap_s": max_gap,  # longest wall time between two turns of the real-time loop
+        "loop_stalls": stalls,  # (sim time, gap s) of turns more than 0.2 s apart
         "failsafes": [{"t": f.t, "reason": f.reason, "action": f.action.value} for f in server.failsafes],
         "setpoints_received": server.attitude_targets,
         "mavlink_url": str(link),

@@ -157,6 +157,8 @@ class FlightLoop:
             "frames": v.frames,
             "frames_with_target": v.frames_with_target,
             "detect_ms_mean": round(1000 * v.detect_s / v.frames, 2) if v.frames else None,
+            "detect_ms_max": round(1000 * v.detect_max_s, 2),
+            "max_frame_gap_s": round(v.max_frame_gap_s, 4),
             "hover_thrust_from_vehicle": self.hover_from_vehicle,
             "watchdog": None if trip is None else {
                 "reason": trip.reason, "action": trip.action,

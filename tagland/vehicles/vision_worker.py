@@ -33,6 +33,8 @@ class VisionWorker:
         self.frames_with_target = 0
         self.first_detection_t: float | None = None
         self.detect_s = 0.0
+        self.detect_max_s = 0.0
+        self.max_frame_gap_s = 0.0  # longest time between two frames arriving
         self.last_frame = None
         self.error: str | None = None
         self._stop = threading.Event()
@@ -72,7 +74,11 @@ class VisionWorker:
             except Exception as exc:  # noqa: BLE001 (a bad frame must not kill the eyes; the watchdog sees it)
                 self.error = f"vision: {exc.__class__.__name__}: {exc}"
                 continue
-            self.detect_s += time.perf_counter() - c0
+            dt = time.perf_counter() - c0
+            self.detect_s += dt
+            self.detect_max_s = max(self.detect_max_s, dt)
+            if self.last_frame is not None:
+                self.max_frame_gap_s = max(self.max_frame_gap_s, frame.received_mono - self.last_frame.received_mono)
             with self._lock:
                 self._obs = obs
                 self.frames += 1

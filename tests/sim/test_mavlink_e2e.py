@@ -1,0 +1,186 @@
+"""End to end on loopback, in real time: `tagland sim --mavlink` (the MuJoCo world behind the
+MAVLink server, camera as MJPEG over HTTP, a GCS link) + `tagland fly` (the real pilot through the
+real MAVSDK client), as two processes over real UDP/TCP."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from tagland.config.fly import FlyConfig
+from tagland.vehicles.fly import _pilot_for, fly
+from tagland.vehicles.mavsdk_link import FlyError
+from tests.vehicles.fake_vehicle import free_udp_port
+from tests.vehicles.gcs_listener import GcsListener
+from tests.vehicles.udp_proxy import UdpProxy
+
+pytestmark = pytest.mark.slow
+TAGLAND = [sys.executable, "-m", "tagland.cli.main"]
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _free_tcp_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+class Sim:
+    """`tagland sim --mavlink` as a subprocess (the vehicle sends to `port`, GCS on `gcs_port`)."""
+
+    def __init__(self, tmp: Path, port: int, gcs_port: int, max_duration: float = 60.0) -> None:
+        self.cam = f"http://127.0.0.1:{_free_tcp_port()}/camera.mjpg"
+        self.out = tmp / "sim"
+        self.log = open(tmp / "sim.log", "w")
+        self.proc = subprocess.Popen(
+            [*TAGLAND, "sim", "--mavlink", f"udp://127.0.0.1:{port}", "--gcs", f"udp://127.0.0.1:{gcs_port}",
+             "--camera-url", self.cam, "--out", str(self.out), "--max-duration", str(max_duration), "--no-video"],
+            stdout=self.log, stderr=subprocess.STDOUT, cwd=ROOT, env={**os.environ, "PYTHONUNBUFFERED": "1"},
+        )
+
+    def stop(self, timeout: float = 20.0) -> dict:
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGTERM)
+        self.proc.wait(timeout=timeout)
+        self.log.close()
+        return json.loads((self.out / "summary.json").read_text())
+
+
+def _wait_camera(url: str, timeout: float = 20.0) -> None:
+    host, port = url.split("//")[1].split("/")[0].split(":")
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout:
+        with socket.socket() as s:
+            if s.connect_ex((host, int(port))) == 0:
+                return
+        time.sleep(0.1)
+    raise AssertionError("the simulator's camera never came up")
+
+
+def test_fly_lands_on_the_moving_deck(tmp_path):
+    port, gcs_port = free_udp_port(), free_udp_port()
+    with GcsListener(gcs_port) as gcs:
+        sim = Sim(tmp_path, port, gcs_port)
+        try:
+            _wait_camera(sim.cam)
+            t0 = time.monotonic()
+            flown = subprocess.run(
+                [*TAGLAND, "fly", "--connect", f"udpin://127.0.0.1:{port}", "--camera", sim.cam,
+                 "--out", str(tmp_path / "fly"), "--max-duration", "55"],
+                capture_output=True, text=True, timeout=90, cwd=ROOT,
+            )
+            wall = time.monotonic() - t0
+            sim.proc.wait(timeout=30)
+        finally:
+            summary = sim.stop()
+        modes = {m for _, m, _, _ in gcs.modes}
+        autopilots = {a for _, _, _, a in gcs.modes}
+    fly_summary = json.loads((tmp_path / "fly" / "summary.json").read_text())
+    print(f"\ne2e: sim {summary['outcome']}, offset {summary['touchdown_offset_m']}, touchdown at "
+          f"{summary['touchdown_t_s']} s; fly {fly_summary['outcome']}, time to land "
+          f"{fly_summary['time_to_land_s']} s, wall {wall:.1f} s")
+    assert flown.returncode == 0, flown.stderr[-2000:]
+    assert summary["outcome"] == "landed" and summary["landed_on_deck"]
+    assert summary["touchdown_offset_m"] < 0.5
+    assert fly_summary["outcome"] == "landed"
+    assert {"takeoff", "hold", "offboard"} <= modes and autopilots == {12}  # the GCS saw a PX4 fly it
+    assert summary["setpoints_received"] > 100
+
+
+def test_link_loss_the_simulated_vehicle_fails_safe_and_fly_exits(tmp_path):
+    vport, cport, gcs_port = free_udp_port(), free_udp_port(), free_udp_port()
+    with GcsListener(gcs_port) as gcs, UdpProxy(vport, cport) as proxy:
+        sim = Sim(tmp_path, vport, gcs_port)
+        try:
+            _wait_camera(sim.cam)
+            flyer = subprocess.Popen(
+                [*TAGLAND, "fly", "--connect", f"udpin://127.0.0.1:{cport}", "--camera", sim.cam,
+                 "--out", str(tmp_path / "fly"), "--max-duration", "55"],
+                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT,
+            )
+            t_off = gcs.wait_mode("offboard", 40.0)
+            assert t_off is not None, "never reached offboard"
+            time.sleep(3.0)  # tracking the deck
+            proxy.cut.set()
+            t_cut = time.monotonic()
+            t_hold = gcs.wait_mode("hold", 5.0, since=t_cut)
+            _, err = flyer.communicate(timeout=20)
+            t_exit = time.monotonic()
+        finally:
+            summary = sim.stop()
+    lines = [ln for ln in err.strip().splitlines() if ln.startswith("tagland fly: stopped")]
+    print(f"\nlink loss: vehicle HOLD {t_hold - t_cut:.2f} s after the cut, fly exited after {t_exit - t_cut:.2f} s "
+          f"(rc {flyer.returncode}): {lines}")
+    assert t_hold is not None and 0.8 < t_hold - t_cut < 2.5  # COM_OF_LOSS_T 1 s (+ 1 Hz heartbeat)
+    assert summary["failsafes"] and summary["failsafes"][0]["action"] == "hold"
+    assert flyer.returncode == 1 and len(lines) == 1 and "link lost" in lines[0]
+    assert "Traceback" not in err
+    assert t_exit - t_cut < 10.0
+
+
+class StallingPilot:
+    """The real pilot, whose step() hangs once (2 s) `after_s` into tracking."""
+
+    def __init__(self, inner, after_s: float = 3.0) -> None:
+        self.inner, self.after_s = inner, after_s
+        self.track_since: float | None = None
+        self.stall_started: float | None = None
+
+    @property
+    def status(self):
+        return self.inner.status
+
+    def step(self, obs, t):
+        if self.inner.status.state == "track" and self.track_since is None:
+            self.track_since = t
+        if self.track_since is not None and self.stall_started is None and t - self.track_since >= self.after_s:
+            self.stall_started = time.monotonic()
+            time.sleep(2.0)
+        return self.inner.step(obs, t)
+
+
+def test_stalled_pilot_loop_the_watchdog_levels_the_vehicle(tmp_path):
+    port, gcs_port = free_udp_port(), free_udp_port()
+    holder = {}
+
+    def factory(cfg, hover):
+        holder["p"] = StallingPilot(_pilot_for(cfg, hover))
+        return holder["p"]
+
+    with GcsListener(gcs_port) as gcs:
+        sim = Sim(tmp_path, port, gcs_port)
+        try:
+            _wait_camera(sim.cam)
+            cfg = FlyConfig(connect=f"udpin://127.0.0.1:{port}", camera=sim.cam, out=str(tmp_path / "fly"),
+                            max_duration_s=50.0)
+            with pytest.raises(FlyError, match="watchdog: pilot loop stalled"):
+                fly(cfg, pilot_factory=factory, say=lambda s: None)
+            t_hold = gcs.wait_mode("hold", 3.0, since=holder["p"].stall_started)
+        finally:
+            sim.stop()
+        att = list(gcs.attitude)
+    stall = holder["p"].stall_started
+    before = [max(abs(r), abs(p)) for t, r, p in att if stall - 1.0 < t < stall]
+    level_since = None
+    for t, r, p in att:
+        if t < stall:
+            continue
+        ok = max(abs(math.degrees(r)), abs(math.degrees(p))) < 2.0
+        level_since = (level_since or t) if ok else None
+        if level_since is not None and t - level_since > 0.5:
+            break
+    fs = json.loads((tmp_path / "fly" / "summary.json").read_text())
+    print(f"\nstall: tilt before {math.degrees(max(before)):.1f} deg; level command "
+          f"{fs['watchdog']['reaction_s']:.3f} s after the last step; level (<2 deg) "
+          f"{level_since - stall:.3f} s after the stall began; HOLD {t_hold - stall:.2f} s")
+    assert level_since is not None and level_since - stall < 0.5
+    assert t_hold is not None
