@@ -8,7 +8,9 @@ Paths, all at constant ground speed `speed` (m/s), heading along the direction o
 - `line`: a straight line through the centre heading along the phase direction; the rover starts
   R before the centre and keeps going.
 - `figure8`: two tangent circles of radius R that meet at the centre (clockwise then
-  counter-clockwise); the phase rotates the whole figure about the centre.
+  counter-clockwise); the phase rotates the whole figure about the centre. The rover starts at
+  the far point of the first lobe (2R from the centre, where the vehicle usually starts) and
+  crosses the centre after half a lobe.
 
 The deck's yaw rate steps where the figure-8 changes lobes; the deck's joints follow it exactly.
 """
@@ -51,7 +53,7 @@ class RoverPath:
             # Lobe A centred at +R along the phase-perpendicular axis, lobe B at -R; the rover starts
             # at the centre heading along `ph`, each lobe is a full circle of length 2 pi R.
             lobe = 2.0 * math.pi * R
-            s = (v * t) % (2.0 * lobe)
+            s = (v * t + 0.5 * lobe) % (2.0 * lobe)  # start at the far point of the first lobe
             first = s < lobe
             s_l = s if first else s - lobe
             side = +1 if first else -1  # +1: turning right (clockwise) about a centre to the right

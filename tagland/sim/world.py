@@ -30,7 +30,8 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from tagland.sim.flight_controller import FlightController, FlightControllerParams, Kinematics
+from tagland.errors import UserError
+from tagland.sim.flight_controller import FlightController, FlightControllerParams, Kinematics, R_to_euler
 from tagland.sim.gimbal_camera import camera_pose
 from tagland.sim.hexacopter import DEFAULT_PARAMS, HexacopterParams
 from tagland.sim.mjcf import DECK_TOP_M, build_mjcf
@@ -40,6 +41,7 @@ from tagland.sim.wind import Wind
 _S = np.array([1.0, -1.0, -1.0])  # NWU <-> NED and FLU <-> FRD are both diag(1, -1, -1)
 
 
+MIN_START_CLEARANCE_M = 2.0  # the board's half length plus the vehicle's half span
 GROUND_PATTERNS = 16  # the seed picks one of this many ground textures (built once per process)
 
 
@@ -104,6 +106,12 @@ class SimWorld:
         self._deck = {m.geom("board").id, m.geom("rover_body").id}
         self._ground = m.geom("ground").id
         self.path = path_from_scenario(scenario)
+        r0 = self.path.state(0.0)
+        if math.hypot(r0.north - scenario.start_north, r0.east - scenario.start_east) < MIN_START_CLEARANCE_M:
+            raise UserError(
+                f"scenario: the rover starts {math.hypot(r0.north - scenario.start_north, r0.east - scenario.start_east):.1f} m "
+                f"from the vehicle (needs >= {MIN_START_CLEARANCE_M:g} m: the board is 3 m long); move the path or the start"
+            )
         self.wind = Wind(scenario.wind, scenario.wind_direction_deg, scenario.gust, scenario.seed)
         self._wind_ned = self.wind.step(0.0)
         self.autopilot = FlightController(params, fc_params, seed=scenario.seed, dt=self.dt)
@@ -257,8 +265,6 @@ class SimWorld:
 
     def truth(self) -> Truth:
         k = self._kinematics()
-        from tagland.sim.flight_controller import R_to_euler
-
         return Truth(
             t=self.time, pos_ned=k.pos, vel_ned=k.vel, R_ned_frd=k.R, euler=R_to_euler(k.R), omega_frd=k.omega,
             rover=self._rover_now(), deck_down=-DECK_TOP_M,
