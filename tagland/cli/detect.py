@@ -142,7 +142,7 @@ def _image(p: Path, src: str, want_color: bool) -> tuple:
     try:  # full decode by a strict decoder: cv2 fills a truncated JPEG with grey and says nothing
         with Image.open(p) as im:
             im.load()
-    except (OSError, UnidentifiedImageError, SyntaxError, ValueError) as exc:
+    except (UnidentifiedImageError, Exception) as exc:  # any failure of the strict decoder (EOFError, struct.error...)
         msg = str(exc).split("(")[0].strip() or exc.__class__.__name__
         raise UserError(f"{src}: broken image ({msg})") from None
     gray = cv2.imread(str(p), cv2.IMREAD_GRAYSCALE)
