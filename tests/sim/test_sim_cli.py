@@ -85,3 +85,9 @@ def test_out_non_empty_dir_is_an_error(tmp_path, capsys):
 
 def test_gcs_without_mavlink(tmp_path, capsys):
     _one_line_exit_2(capsys, ["sim", "--gcs", "udp://127.0.0.1:14550", "--out", str(tmp_path / "o")], "--mavlink")
+
+
+def test_rover_starting_on_the_vehicle(tmp_path, capsys):
+    out = tmp_path / "o"
+    _one_line_exit_2(capsys, ["sim", "--no-video", "--rover-radius", "1", "--out", str(out)], "rover starts")
+    assert not out.exists() and not list(tmp_path.iterdir())
