@@ -17,7 +17,9 @@ class WatchdogConfig(StrictModel):
     """MAVSDK re-sends the last offboard setpoint forever: fly's own watchdog (see vehicles/watchdog.py)."""
 
     pilot_limit_s: float = Field(
-        0.3, gt=0.0, le=5.0, description="Pilot loop silent this long (3 missed 10 Hz steps) -> level, then HOLD, s."
+        0.25, gt=0.0, le=5.0,
+        description="Pilot loop silent this long (2.5 periods at 10 Hz; the loop's worst gap measured under a "
+        "load average of 6 on 2 cores was 0.113 s) -> level, then HOLD, s.",
     )
     camera_limit_s: float = Field(0.5, gt=0.0, le=10.0, description="No camera frame this long -> level, then HOLD, s.")
     level_s: float = Field(0.5, ge=0.0, le=5.0, description="Level hover this long before HOLD, s.")

@@ -117,10 +117,12 @@ def test_link_loss_the_simulated_vehicle_fails_safe_and_fly_exits(tmp_path):
             t_exit = time.monotonic()
         finally:
             summary = sim.stop()
+        failsafe_texts = [t for t, text in gcs.texts if t > t_cut and "Failsafe" in text]
     lines = [ln for ln in err.strip().splitlines() if ln.startswith("tagland fly: stopped")]
-    print(f"\nlink loss: vehicle HOLD {t_hold - t_cut:.2f} s after the cut, fly exited after {t_exit - t_cut:.2f} s "
-          f"(rc {flyer.returncode}): {lines}")
-    assert t_hold is not None and 0.8 < t_hold - t_cut < 2.5  # COM_OF_LOSS_T 1 s (+ 1 Hz heartbeat)
+    print(f"\nlink loss: failsafe STATUSTEXT {failsafe_texts[0] - t_cut:.2f} s after the cut, HOLD in the heartbeat "
+          f"after {t_hold - t_cut:.2f} s, fly exited after {t_exit - t_cut:.2f} s (rc {flyer.returncode}): {lines}")
+    assert failsafe_texts and 0.8 < failsafe_texts[0] - t_cut < 1.5  # PX4's COM_OF_LOSS_T = 1 s
+    assert t_hold is not None and t_hold - t_cut < 2.5  # (PX4 heartbeats at 1 Hz)
     assert summary["failsafes"] and summary["failsafes"][0]["action"] == "hold"
     assert flyer.returncode == 1 and len(lines) == 1 and "link lost" in lines[0]
     assert "Traceback" not in err
@@ -170,17 +172,13 @@ def test_stalled_pilot_loop_the_watchdog_levels_the_vehicle(tmp_path):
         att = list(gcs.attitude)
     stall = holder["p"].stall_started
     before = [max(abs(r), abs(p)) for t, r, p in att if stall - 1.0 < t < stall]
-    level_since = None
-    for t, r, p in att:
-        if t < stall:
-            continue
-        ok = max(abs(math.degrees(r)), abs(math.degrees(p))) < 2.0
-        level_since = (level_since or t) if ok else None
-        if level_since is not None and t - level_since > 0.5:
-            break
+    # first ATTITUDE after the stall began with roll and pitch both within 2 deg of level
+    level_at = next((t for t, r, p in att if t > stall and max(abs(math.degrees(r)), abs(math.degrees(p))) < 2.0),
+                    None)
     fs = json.loads((tmp_path / "fly" / "summary.json").read_text())
     print(f"\nstall: tilt before {math.degrees(max(before)):.1f} deg; level command "
           f"{fs['watchdog']['reaction_s']:.3f} s after the last step; level (<2 deg) "
-          f"{level_since - stall:.3f} s after the stall began; HOLD {t_hold - stall:.2f} s")
-    assert level_since is not None and level_since - stall < 0.5
+          f"{level_at - stall:.3f} s after the stall began; HOLD {t_hold - stall:.2f} s")
+    assert math.degrees(max(before)) > 3.0  # it was really tilted when the pilot hung
+    assert level_at is not None and level_at - stall < 0.5
     assert t_hold is not None

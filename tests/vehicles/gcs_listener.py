@@ -19,7 +19,7 @@ class GcsListener:
         self.conn = mavutil.mavlink_connection(f"udpin:127.0.0.1:{port}", source_system=255, dialect="common")
         self.modes: list[tuple[float, str, bool, int]] = []  # (monotonic, mode, armed, autopilot)
         self.attitude: list[tuple[float, float, float]] = []  # (monotonic, roll, pitch) rad
-        self.texts: list[str] = []
+        self.texts: list[tuple[float, str]] = []  # (monotonic, STATUSTEXT)
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, daemon=True)
 
@@ -35,7 +35,7 @@ class GcsListener:
             elif kind == "ATTITUDE":
                 self.attitude.append((now, msg.roll, msg.pitch))
             elif kind == "STATUSTEXT":
-                self.texts.append(msg.text)
+                self.texts.append((now, msg.text))
 
     def mode(self) -> str | None:
         return self.modes[-1][1] if self.modes else None
