@@ -5,7 +5,8 @@ Outcomes:
 - `missed`: it came to rest on the ground, or it had the tag and lost it for good (at the time
   limit it was searching or had lost the target);
 - `aborted`: the pilot gave up (its state reached `abort`) and the vehicle is not on the deck;
-- `crashed`: the body (not the gear) hit something, or it tipped past 70 deg;
+- `crashed`: the body (not the gear) hit something, it tipped past 70 deg, or the gear hit at
+  more than 3 m/s;
 - `timeout`: none of the above by `max_duration`.
 
 Touchdown is the first gear contact after the vehicle has been airborne; `touchdown_offset_m`
@@ -23,6 +24,7 @@ from tagland.sim.world import Truth
 
 AIRBORNE_M = 1.0  # above this height over the ground the vehicle counts as airborne
 TIP_OVER_DEG = 70.0
+CRASH_SPEED_M_S = 3.0  # touching down faster than this is a crash (a 1.5 m drop onto rigid skids)
 
 
 @dataclass
@@ -69,6 +71,9 @@ class Judge:
                 "t": tr.t, "on_deck": tr.gear_on_deck, "offset_xy": (x, y), "offset": math.hypot(x, y),
                 "vertical_speed": float(tr.vel_ned[2]),
             }
+            if tr.vel_ned[2] > CRASH_SPEED_M_S:
+                where = "deck" if tr.gear_on_deck else "ground"
+                return self._end("crashed", f"hit the {where} at {tr.vel_ned[2]:.1f} m/s")
         if self.airborne:
             self.contact_since = (self.contact_since if self.contact_since is not None else tr.t) if contact else None
             at_rest = contact and (not armed or tr.t - self.contact_since >= self.rest_s)

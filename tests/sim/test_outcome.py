@@ -1,0 +1,46 @@
+"""The outcome judge on real physics: a motor cut in flight is a crash, a gentle LAND beside the deck a miss."""
+
+from tagland.config.scenario import ScenarioConfig
+from tagland.sim.outcome import Judge
+from tagland.sim.world import SimWorld
+
+
+def _judge_until(world, judge, t_end, state="track"):
+    while world.time < t_end:
+        world.step_physics()
+        v = judge.update(world.truth(), world.autopilot.armed, state, True)
+        if v is not None:
+            return v
+    return judge.at_time_limit(state, True)
+
+
+def test_motor_cut_in_flight_is_a_crash():
+    w = SimWorld(ScenarioConfig())
+    w.autopilot.takeoff(6.0)
+    w.advance(6.0)
+    j = Judge()
+    for _ in range(10):
+        j.update(w.truth(), True, "track", True)
+    w.autopilot.armed = False  # motors stop (a failure, not a command PX4 would accept)
+    v = _judge_until(w, j, 12.0)
+    assert v.outcome == "crashed" and "m/s" in v.reason
+
+
+def test_land_on_the_ground_beside_the_deck_is_missed_with_its_offset():
+    w = SimWorld(ScenarioConfig())
+    w.autopilot.takeoff(3.0)
+    w.advance(4.0)
+    w.autopilot.land()
+    j = Judge(rest_s=2.0)
+    v = _judge_until(w, j, 30.0)
+    assert v.outcome == "missed" and j.touchdown is not None and not j.touchdown["on_deck"]
+    assert 3.0 < j.touchdown["offset"] < 7.0  # the rover circles 5 m away
+    assert j.touchdown["vertical_speed"] < 1.0
+
+
+def test_time_limit_verdicts():
+    j = Judge()
+    assert j.at_time_limit("track", True).outcome == "timeout"
+    assert Judge().at_time_limit("lost", True).outcome == "missed"
+    assert Judge().at_time_limit("search", False).outcome == "timeout"
+    assert Judge().at_time_limit("abort", True).outcome == "aborted"
