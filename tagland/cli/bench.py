@@ -34,7 +34,7 @@ def _frames(n: int, seed: int):
         deck = (5 * np.cos(t / 5), 5 * np.sin(t / 5), -0.5, t / 5 + np.pi / 2)
         cam = [deck[0] + 0.3 * h * np.sin(3 * t + ph[0]), deck[1] + 0.25 * h * np.cos(4 * t + ph[1]), -0.5 - h]
         R = nadir_rotation(0.1 * np.sin(t + ph[2]))
-        yield t, r, (cam, R, deck)
+        yield t, r, (cam, R, deck), h
 
 
 def vision(
@@ -42,7 +42,8 @@ def vision(
     seed: int = typer.Option(0, "--seed", min=0, help="Ground texture and path seed."),
     as_json: bool = typer.Option(False, "--json", help="Print the numbers as JSON."),
 ) -> None:
-    """Median/p95 ms per frame: render, full-frame detect (decimate 1 and 2), tracking detect."""
+    """Median/p95 ms per frame: render, full-frame detect (decimate 1 and 2), tracking detect;
+    and the height error of the observation's board pose against the rendered truth."""
     import time
 
     import cv2
@@ -60,7 +61,14 @@ def vision(
     ms: dict[str, list[float]] = {"render": [], "full_decimate1": [], "full_decimate2": [], "tracking": []}
     same = found_full = found_trk = 0
     modes: dict[str, int] = {}
-    for t, r, (cam, R, deck) in _frames(frames, seed):
+    from tagland.types import VehicleState
+    from tagland.vision.camera import default_camera
+    from tagland.vision.observe import build_observation
+    from tagland.vision.pose import height_above_board
+
+    camera = default_camera()
+    height_err: list[float] = []
+    for t, r, (cam, R, deck), h in _frames(frames, seed):
         a = time.perf_counter()
         img = r.render(cam, R, deck)
         b = time.perf_counter()
@@ -73,6 +81,9 @@ def vision(
         for key, dt in zip(ms, (b - a, c - b, d - c, e - d)):
             ms[key].append(dt * 1e3)
         modes[trk.last_mode] = modes.get(trk.last_mode, 0) + 1
+        obs = build_observation(T, VehicleState(), t, camera, board)
+        if obs.board_pose is not None:
+            height_err.append(abs(height_above_board(obs.board_pose) / h - 1.0) * 100.0)
         found_full += bool(F1)
         found_trk += bool(T)
         same += [x.tag_id for x in F1] == [x.tag_id for x in T] and all(
@@ -84,6 +95,9 @@ def vision(
         "tracking_agrees_with_full_frame": round(same / frames, 4),
         "frames_with_tags": {"full_decimate1": found_full, "tracking": found_trk},
         "tracking_modes": modes,
+        "height_error_pct": {"frames": len(height_err), "median": round(float(np.median(height_err)), 3),
+                             "p95": round(float(np.percentile(height_err, 95)), 3),
+                             "max": round(float(np.max(height_err)), 3)} if height_err else None,
     }
     if as_json:
         typer.echo(json.dumps(out))
@@ -93,3 +107,7 @@ def vision(
         typer.echo(f"  {k:<16} median {v['median']:7.3f} ms   p95 {v['p95']:7.3f} ms")
     typer.echo(f"  tracking = full frame (ids, corners < 0.5 px) in {same}/{frames} frames; "
                f"frames with tags: full {found_full}, tracking {found_trk}; modes {modes}")
+    if out["height_error_pct"]:
+        he = out["height_error_pct"]
+        typer.echo(f"  board height error (observation, level pose): median {he['median']:.2f} %  "
+                   f"p95 {he['p95']:.2f} %  max {he['max']:.2f} % over {he['frames']} frames")

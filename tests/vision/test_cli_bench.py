@@ -9,3 +9,4 @@ def test_bench_vision_reports_numbers_and_agreement(capsys):
     assert set(out["ms"]) == {"render", "full_decimate1", "full_decimate2", "tracking"}
     assert all(v["median"] > 0 and v["p95"] >= v["median"] for v in out["ms"].values())
     assert out["tracking_agrees_with_full_frame"] == 1.0 and out["frames_with_tags"]["tracking"] == 12
+    assert out["height_error_pct"]["frames"] == 12 and out["height_error_pct"]["max"] < 2.0
