@@ -72,6 +72,9 @@ class CameraSource:
     @classmethod
     def open(cls, spec: str, timeout_s: float = 5.0) -> "CameraSource":
         kind, target = classify(spec)
+        # FFmpeg's own log lines ("Connection refused", "Stream ends prematurely") would break the
+        # one-line error contract; our messages say what went wrong.
+        os.environ.setdefault("OPENCV_FFMPEG_LOGLEVEL", "0")
         if kind == "url":
             # low-latency demuxing for network streams (read before the capture is created)
             os.environ.setdefault("OPENCV_FFMPEG_CAPTURE_OPTIONS", "fflags;nobuffer|flags;low_delay")
@@ -96,7 +99,8 @@ class CameraSource:
         if "error" in result:
             raise UserError(f"--camera {spec}: cannot open ({result['error']})")
         if not result.get("ok"):
-            raise UserError(f"--camera {spec}: cannot open as a {kind if kind != 'url' else 'stream'}")
+            what = {"url": "stream (nothing serving it?)", "device": "camera device", "file": "video"}[kind]
+            raise UserError(f"--camera {spec}: cannot open as a {what}")
         if result.get("first") is None:
             result["cap"].release()
             raise UserError(f"--camera {spec}: opened but gave no frame (not a video, or an empty one)")

@@ -89,3 +89,14 @@ def test_out_dir_not_empty(capsys, tmp_path, video):
 def test_bad_flag_values(capsys, video):
     rc, err = _run(capsys, ["--connect", "udpin://127.0.0.1:14540", "--camera", video, "--on-interrupt", "dance"])
     assert rc == 2 and len(err) == 1 and "on_interrupt" in err[0]
+
+
+def test_dead_stream_url_is_one_line_on_the_real_stderr():
+    import subprocess
+    import sys
+
+    r = subprocess.run([sys.executable, "-m", "tagland.cli.main", "fly", "--connect", "udpin://127.0.0.1:14540",
+                        "--camera", f"http://127.0.0.1:{_free_tcp_port()}/camera.mjpg"],
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2
+    assert r.stderr.strip().splitlines() == [r.stderr.strip()] and "nothing serving it" in r.stderr
