@@ -6,11 +6,12 @@ Two presets (`PRESETS`):
   centre, linear +-30 deg cell commands, eq. 11's pixel-width thresholds (77 px -> 0.125/0.833 m/s),
   PX4 LAND (position-holding) once Pw > 100 px, yaw 0.
 - ``tagland``: the closest variant that meets the paper's claim: the same cell law aimed at the
-  board centre, plus a damping term from the target's image motion; the descent law in metres
+  board centre, plus a damping term from the target's image motion (the cell law alone is a pure
+  proportional pull, damped by nothing but drag); the descent law in metres
   (range from the known tag size), with thresholds that coincide with 77/100 px for the 0.5 m
   reference tag and the default camera (fx 205.46 px), so it is not fooled when the small tag
   replaces the large one; the results section's rates; track to touchdown instead of LAND (LAND
-  holds the position where it was sent while the deck keeps going).
+  holds the position where it was sent while the deck keeps going), cutting thrust on contact.
 
 Frames: angles are body FRD in world NED (positive pitch = nose up), rates are downward m/s.
 """
@@ -55,6 +56,12 @@ class GridLawConfig(StrictModel):
         description="Deviation: extra tilt per m/s of the target's horizontal motion relative to the "
         "vehicle (from the aim point's image motion scaled to metres). 0 = the paper (no damping).",
     )
+    integral_deg_per_m_s: float = Field(
+        0.0, ge=0.0, le=60.0,
+        description="Deviation: extra tilt per metre-second of the aim point's integrated offset (metres at the "
+        "target's depth), so following a moving deck needs no steady offset. 0 = the paper.",
+    )
+    integral_max_deg: float = Field(10.0, ge=0.0, lt=90.0, description="Clamp of the integral term, degrees.")
     damping_filter_s: float = Field(0.2, ge=0.0, le=5.0, description="Low-pass time constant of that motion, s.")
     damping_max_deg: float = Field(10.0, ge=0.0, lt=90.0, description="Clamp of the damping term, degrees.")
     update_period_s: float = Field(0.1, gt=0.0, le=2.0, description="A new command every this many s (paper: 0.1).")
@@ -160,6 +167,21 @@ class MissionConfig(StrictModel):
     final_lost_grace_s: float = Field(
         1.0, ge=0.0, le=10.0, description="FINAL: target missing this long keeps the descent going, s."
     )
+    final_max_tilt_deg: float | None = Field(
+        None, gt=0.0, lt=90.0,
+        description="FINAL: tilt commands clamped to this (the gear, not the body, should meet the deck). "
+        "None = grid.max_tilt_deg.",
+    )
+    touchdown_height_m: float = Field(
+        0.5, gt=0.0, le=5.0,
+        description="FINAL (track to touchdown): contact is believed only below this height above the tag, dead-"
+        "reckoned from the last estimate with the measured vertical speed; must exceed the camera's height above "
+        "the deck when landed.",
+    )
+    touchdown_speed_fraction: float = Field(
+        0.3, gt=0.0, lt=1.0, description="Contact: descending slower than this fraction of the commanded rate..."
+    )
+    touchdown_confirm_s: float = Field(0.2, ge=0.0, le=5.0, description="...for this long, s. Then thrust is cut.")
     lost_brake_deg_per_m_s: float = Field(
         0.0, ge=0.0, le=30.0, description="Tilt against horizontal velocity while LOST/climbing (0 = level)."
     )
@@ -186,7 +208,11 @@ PRESETS: dict[str, PilotConfig] = {
     "paper": PilotConfig(name="paper"),
     "tagland": PilotConfig(
         name="tagland",
-        grid=GridLawConfig(aim="board", damping_deg_per_m_s=6.0, yaw="hold"),
+        # damping 14 deg per m/s: at 6 the vehicle trailed the deck to touchdown (0.53-0.58 m, simulator, paper
+        # scenario, seeds 0-1); at 14: 0.03-0.09 m (seeds 0-2), and the toy point mass of tests/control lands at
+        # drag 0.3-1.4 /s, attitude lag 0.15-0.3 s. The offset integral helped the simulator too but lost the
+        # target on the low-drag toy, so it stays available and off.
+        grid=GridLawConfig(aim="board", damping_deg_per_m_s=14.0, yaw="hold"),
         descent=DescentConfig(
             law="range", slow_rate_m_s=0.4, fast_rate_m_s=1.0, range_source="size", final_action="track"
         ),

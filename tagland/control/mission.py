@@ -1,8 +1,8 @@
-"""The landing sequence (paper Figure 8) as a state machine; every transition carries its reason.
+r"""The landing sequence (paper Figure 8) as a state machine; every transition carries its reason.
 
-    init -> takeoff -> search -> track -> land (paper: PX4 LAND)   -> landed
-                         ^  \\      |  \\-> final (track to touchdown) -> landed
-                         |   \\     v         | brief loss keeps descending; long loss -> lost
+    init -> takeoff -> search -> track -> land (paper: PX4 LAND) ------------------> landed
+                         ^  \      |  \-> final (track to touchdown) -> touchdown -> landed
+                         |   \     v         | brief loss keeps descending; long loss -> lost
                          +---- lost <--------+
     search --(timeout)--> abort;  takeoff --(timeout)--> abort
 
@@ -13,7 +13,10 @@
   altitude on attitude + thrust (PX4 HOLD holds the altitude it is entered at, so it cannot climb).
 - track: the matrix law + descent law; a target missing up to `track_hold_s` keeps the held command.
 - lost: level, hold altitude for `lost_grace_s`, then search again.
-- final / land: committed below the final-approach trigger.
+- final / land: committed below the final-approach trigger. final tracks to touchdown: a target
+  missing up to `final_lost_grace_s` keeps the descent going (the camera is too close to see the
+  tags in the last decimetres); no longer descending although asked to, low enough by dead
+  reckoning -> touchdown: level, minimum thrust, until the autopilot's land detector says landed.
 - abort: hold (or land) where it is. landed: LandSetpoint while armed (the autopilot's land
   detector disarms), then idle.
 From every airborne state, the vehicle reporting landed or disarmed ends the flight.
@@ -36,6 +39,7 @@ class State(str, Enum):
     TRACK = "track"
     LOST = "lost"
     FINAL = "final"
+    TOUCHDOWN = "touchdown"
     LAND = "land"
     ABORT = "abort"
     LANDED = "landed"
@@ -48,12 +52,13 @@ LEGAL: dict[State, frozenset[State]] = {
     S.SEARCH: frozenset({S.TRACK, S.ABORT, S.LANDED}),
     S.TRACK: frozenset({S.LOST, S.FINAL, S.LAND, S.LANDED}),
     S.LOST: frozenset({S.TRACK, S.SEARCH, S.LANDED}),
-    S.FINAL: frozenset({S.LOST, S.LANDED}),
+    S.FINAL: frozenset({S.TOUCHDOWN, S.LOST, S.LANDED}),
+    S.TOUCHDOWN: frozenset({S.LANDED}),
     S.LAND: frozenset({S.LANDED}),
     S.ABORT: frozenset({S.LANDED}),
     S.LANDED: frozenset(),
 }
-_AIRBORNE = {S.SEARCH, S.TRACK, S.LOST, S.FINAL, S.LAND, S.ABORT}
+_AIRBORNE = {S.SEARCH, S.TRACK, S.LOST, S.FINAL, S.TOUCHDOWN, S.LAND, S.ABORT}
 _MAX_LOG = 1000
 
 
@@ -65,6 +70,7 @@ class Facts:
     vehicle: CleanVehicle
     target_age_s: float | None  # since the capture of the last frame with a usable target
     final_trigger: str | None  # reason if the descent law says 'final' at the last law update
+    contact: str | None = None  # reason if the vehicle seems to be on the deck (FINAL only)
 
 
 class Mission:
@@ -129,5 +135,7 @@ class Mission:
             elif in_state >= m.lost_grace_s:
                 self.go(S.SEARCH, f.t, f"lost for {m.lost_grace_s:g} s: climb back to {m.takeoff_altitude_m:g} m")
         elif s is S.FINAL:
-            if f.target_age_s is None or f.target_age_s > m.final_lost_grace_s:
+            if f.contact is not None:
+                self.go(S.TOUCHDOWN, f.t, f"{f.contact}: contact, cut thrust")
+            elif f.target_age_s is None or f.target_age_s > m.final_lost_grace_s:
                 self.go(S.LOST, f.t, f"target not seen for {m.final_lost_grace_s:g} s in final approach")

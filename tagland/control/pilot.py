@@ -16,7 +16,7 @@ import math
 
 from tagland.config.pilot import PilotConfig
 from tagland.control import descent_law, safety
-from tagland.control.estimators import RelativeVelocity
+from tagland.control.estimators import DeckContact, OffsetIntegral, RelativeVelocity
 from tagland.control.matrix_law import command_for_cell
 from tagland.control.mission import Facts, Mission, State
 from tagland.control.target import Target, target_of
@@ -40,12 +40,17 @@ class Pilot:
         self.mission = Mission(config)
         self.vertical = VerticalSpeedController(config.thrust)
         self.motion = RelativeVelocity(config.grid.damping_filter_s)
+        self.integral = OffsetIntegral(config.grid.integral_deg_per_m_s, config.grid.integral_max_deg)
+        m = config.mission
+        self.contact = DeckContact(m.touchdown_height_m, m.touchdown_speed_fraction, m.touchdown_confirm_s)
         self.reset()
 
     def reset(self) -> None:
         self.mission.reset()
         self.vertical.reset()
         self.motion.reset()
+        self.contact.reset()
+        self.integral.reset()
         self._t: float | None = None
         self._last_capture: float | None = None  # capture time of the last frame used
         self._target: Target | None = None  # from the last frame that had a usable target
@@ -73,10 +78,11 @@ class Pilot:
         veh = safety.clean_vehicle(getattr(obs, "vehicle", None))
         self._take_frame(obs, t)
         before = self.mission.state
-        self._maybe_update_law(t, force=False)
+        self._maybe_update_law(t, force=False, tracking=before in (State.TRACK, State.FINAL))
         age = None if self._target_capture is None else t - self._target_capture
         trigger = self._decision.basis if self._decision is not None and self._decision.phase == "final" else None
-        self.mission.decide(Facts(t, veh, age, trigger))
+        contact = self.contact.update(t, veh.vz, self.config.descent.fast_rate_m_s, before is State.FINAL)
+        self.mission.decide(Facts(t, veh, age, trigger, contact))
         state = self.mission.state
         if state is not before:
             self._enter(state, before, veh, t)
@@ -111,6 +117,8 @@ class Pilot:
             return
         tgt = target_of(obs, dets, self.config, size)
         self._target, self._target_capture = tgt, capture
+        if tgt.height_m is not None:
+            self.contact.observe(tgt.height_m, capture)
         self._size = size
         if tgt.metres_per_px is not None:
             cx, cy = (size[0] - 1) / 2.0, (size[1] - 1) / 2.0
@@ -119,8 +127,11 @@ class Pilot:
         else:
             self.motion.reset()
 
-    def _maybe_update_law(self, t: float, force: bool) -> None:
-        """Recompute cell, command and descent decision from the latest target, every update period."""
+    def _maybe_update_law(self, t: float, force: bool, tracking: bool) -> None:
+        """Recompute cell, command and descent decision from the latest target, every update period.
+
+        The offset integral accumulates only while tracking a fresh target.
+        """
         g = self.config.grid
         if self._target is None:
             return
@@ -141,14 +152,23 @@ class Pilot:
                 lim = g.damping_max_deg
                 roll += min(max(g.damping_deg_per_m_s * vel[0], -lim), lim)
                 pitch += min(max(g.damping_deg_per_m_s * vel[1], -lim), lim)
-            self._cmd = (pitch, roll)
+            fresh = self._target_capture is not None and t - self._target_capture <= self.config.mission.track_hold_s
+            if tracking and fresh and tgt.metres_per_px is not None:
+                ex, ey = tgt.aim_px[0] - (w - 1) / 2.0, tgt.aim_px[1] - (h - 1) / 2.0
+                self.integral.update(t, ex * tgt.metres_per_px, ey * tgt.metres_per_px, 2 * g.update_period_s)
+            else:
+                self.integral.pause()
+            ir, ip = self.integral.contribution
+            self._cmd = (pitch + ip, roll + ir)
         self._decision = descent_law.decide(self.config.descent, float(tgt.detection.pixel_width), tgt.height_m)
 
     def _enter(self, state: State, before: State, veh, t: float) -> None:
         if state is State.TRACK:
             if self._yaw_ref is None and self.config.grid.yaw == "hold":
                 self._yaw_ref = veh.yaw
-            self._maybe_update_law(t, force=True)
+            if before is State.SEARCH:
+                self.integral.reset()  # a new acquisition
+            self._maybe_update_law(t, force=True, tracking=True)
         if state is State.SEARCH:
             self._climbing = before is State.LOST
 
@@ -195,7 +215,12 @@ class Pilot:
         if state is State.FINAL:
             fresh = age is not None and age <= c.mission.track_hold_s
             cmd = self._cmd if fresh else (0.0, 0.0)  # brief loss: level, keep descending
+            lim = c.mission.final_max_tilt_deg
+            if lim is not None:
+                cmd = (min(max(cmd[0], -lim), lim), min(max(cmd[1], -lim), lim))
             return self._attitude(*cmd, c.descent.fast_rate_m_s, veh, t)
+        if state is State.TOUCHDOWN:  # on the deck: level, minimum thrust, let the land detector work
+            return AttitudeSetpoint(roll=0.0, pitch=0.0, yaw=self._yaw(veh), thrust=c.thrust.min_thrust)
         if state is State.LOST:
             return self._attitude(*self._brake(veh), 0.0, veh, t)
         if state is State.LAND:

@@ -56,14 +56,15 @@ def height_of(det: Detection, obs: Observation, cfg: PilotConfig) -> tuple[float
     if src in ("pose", "auto"):
         z = _pose_depth(obs.board_pose) or _pose_depth(det.pose)
         if z is not None:
-            return z, z / focal
+            return z, z / focal  # z < 1e4 and focal > 0: finite
         if src == "pose":
             return None, None
     s = det.tag_size_m
     if s is None or not math.isfinite(s) or s <= 0:
         return None, None
     mpp = s / float(det.pixel_width)
-    return focal * mpp, mpp
+    h = focal * mpp
+    return (h, mpp) if math.isfinite(h) and 0.0 < h < 1e4 else (None, None)
 
 
 def _aim(obs: Observation, det: Detection, cfg: PilotConfig, size: tuple[int, int]) -> tuple[tuple[float, float], str]:

@@ -152,6 +152,78 @@ def test_tagland_commits_to_final_and_a_brief_loss_keeps_descending():
     assert _states(p)[-1] == ("final", "lost")  # 1.0 s without the target: stop and level
 
 
+def _final_pilot(**over):
+    p = _airborne_pilot("tagland", **over)
+    p.step(obs(1.0, tag(0.8)), 1.0)
+    p.step(obs(1.1, tag(0.8)), 1.1)
+    assert p.status.state == "final"
+    return p
+
+
+def _sinking(vz):
+    return VehicleState(armed=True, landed=False, altitude_m=1.0, mode=FlightMode.OFFBOARD, velocity_ned=(0, 0, vz))
+
+
+def test_contact_in_final_cuts_thrust_until_the_autopilot_says_landed():
+    p = _final_pilot()
+    t = 1.1
+    for _ in range(4):  # descending at the commanded 1 m/s, the tags leave the frame
+        t += 0.1
+        sp = p.step(blind(t, _sinking(1.0)), t)
+        assert p.status.state == "final" and sp.thrust > 0.1
+    for _ in range(3):  # then stopped: something holds it up, ~0.4 m below the last sighting
+        t += 0.1
+        sp = p.step(blind(t, _sinking(0.0)), t)
+    assert p.status.state == "touchdown" and "contact" in p.status.transitions[-1].reason
+    assert sp == AttitudeSetpoint(0.0, 0.0, 0.0, PRESETS["tagland"].thrust.min_thrust)
+    t += 1.0
+    p.step(blind(t, _sinking(0.0)), t)
+    assert p.status.state == "touchdown"  # no LOST on the deck, however long the tags are out of sight
+    t += 0.1
+    assert p.step(blind(t, VehicleState(armed=True, landed=True)), t) == LandSetpoint()
+    assert _states(p)[-2:] == [("final", "touchdown"), ("touchdown", "landed")]
+    _check_log(p)
+
+
+def test_no_contact_high_above_the_deck_or_before_descending():
+    p = _final_pilot()
+    t = 1.1
+    for _ in range(5):  # never descended in final: a slow vertical speed is not a contact
+        t += 0.1
+        p.step(obs(t, tag(0.8), vehicle=_sinking(0.0)), t)
+    assert p.status.state == "final"
+    p = _final_pilot(mission={"touchdown_height_m": 0.2})
+    t = 1.1
+    for vz in [1.0, 1.0, 0.0, 0.0, 0.0, 0.0]:  # stalls 0.6 m above the deck by dead reckoning
+        t += 0.1
+        p.step(blind(t, _sinking(vz)), t)
+    assert p.status.state == "final"
+
+
+def test_final_tilt_limit():
+    p = _airborne_pilot("tagland", mission={"final_max_tilt_deg": 8.0})
+    p.step(obs(1.0, tag(0.8, x=5.0, y=5.0)), 1.0)
+    sp = p.step(obs(1.1, tag(0.8, x=5.0, y=5.0)), 1.1)
+    assert p.status.state == "final"
+    assert math.degrees(sp.pitch) == pytest.approx(-8.0) and math.degrees(sp.roll) == pytest.approx(-8.0)
+
+
+def test_offset_integral_builds_tilt_towards_a_steady_offset():
+    p = _airborne_pilot("tagland", grid={"integral_deg_per_m_s": 5.0, "damping_deg_per_m_s": 0.0})
+    x = CX + 20.0  # inside the centre cell: the cell law alone commands nothing
+    rolls = []
+    for k in range(20):
+        t = 1.0 + 0.1 * k
+        rolls.append(math.degrees(p.step(obs(t, tag(5.0, x=x), board=(x, CY)), t).roll))
+    offset_m = 20.0 * 5.0 / (320 / math.tan(1.0))
+    assert rolls[0] == 0.0 and rolls[-1] == pytest.approx(5.0 * offset_m * 1.9, rel=0.02)
+    assert all(b > a for a, b in zip(rolls[1:], rolls[2:]))
+    for k in range(20, 400):
+        t = 1.0 + 0.1 * k
+        r = math.degrees(p.step(obs(t, tag(5.0, x=x), board=(x, CY)), t).roll)
+    assert r == pytest.approx(10.0)  # clamped at integral_max_deg
+
+
 def test_final_then_landed():
     p = _airborne_pilot("tagland")
     p.step(obs(1.0, tag(0.8)), 1.0)
@@ -200,9 +272,10 @@ def test_damping_follows_the_targets_relative_motion():
     sp = None
     for k in range(6):
         t = 1.0 + 0.1 * k
-        sp = p.step(obs(t, tag(5.0, x=x + 3.0 * k), board=(x + 3.0 * k, CY)), t)
+        sp = p.step(obs(t, tag(5.0, x=x + 1.0 * k), board=(x + 1.0 * k, CY)), t)
     assert p.status.cell == (5, 5) and sp.roll > 0 and sp.pitch == pytest.approx(0.0)
-    v = 3.0 / 0.1 * (0.5 / (205.46 * 0.5 / 5.0))  # px/s x m/px
+    v = 1.0 / 0.1 * (0.5 / (205.46 * 0.5 / 5.0))  # px/s x m/px
+    assert cfg.grid.damping_deg_per_m_s * v < cfg.grid.damping_max_deg  # not clamped
     assert math.degrees(sp.roll) == pytest.approx(cfg.grid.damping_deg_per_m_s * v, rel=0.05)
 
 
