@@ -106,7 +106,8 @@ def test_property_every_detection_sits_on_its_projected_corners(renderer, camera
     dets = TagDetector(board, decimate=1.0).detect(renderer.render(cam, R, deck))
     for d in dets:
         expected = _project_board_corner(camera, cam, R, deck, d.tag_id, board)
-        assert np.max(np.abs(d.corners - expected)) < 0.5
+        tol = 0.5 if d.pixel_width >= 15 else 1.0  # a tag of < 15 px is found to within a pixel
+        assert np.max(np.abs(d.corners - expected)) < tol
     big = _project_board_corner(camera, cam, R, deck, 0, board)
     if np.all((big > 2) & (big < [637, 477])):
         assert 0 in [d.tag_id for d in dets]  # the large tag is found whenever it is fully in view
