@@ -83,6 +83,7 @@ class MavlinkServer:
         self.last_target_t: float | None = None
         self.failsafes: list[FailsafeEvent] = []
         self.attitude_targets = 0
+        self.landing_targets: list[tuple[float, dict]] = []  # the latest LANDING_TARGET messages received
         self._pending_text: list[tuple[int, str]] = []
         self._prev_mode: FlightMode | None = None
         self._mode_cmd_t = -1.0  # vehicle time of the last mode change a client asked for
@@ -170,6 +171,9 @@ class MavlinkServer:
                 self.params[msg.param_id] = (float(msg.param_value), self.params[msg.param_id][1])
             if msg.param_id in self.params:
                 self._send_param(link, msg.param_id)
+        elif kind == "LANDING_TARGET":  # a companion's vision for precision landing: kept for inspection
+            self.landing_targets.append((t, msg.to_dict()))
+            del self.landing_targets[:-100]
         elif kind == "PING" and msg.target_system == 0:
             link.mav.ping_send(msg.time_usec, msg.seq, msg.get_srcSystem(), msg.get_srcComponent())
 
