@@ -86,13 +86,14 @@ def sim(
 
 
 def _run_with_progress(sc, out: Path, video: bool) -> dict:
+    from rich.console import Console
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
     from tagland.sim.runner import simulate
 
     with Progress(
         TextColumn("[bold]tagland sim[/bold]"), BarColumn(), TextColumn("{task.fields[simt]:>6.1f} / {task.total:.0f} s sim"),
-        TimeElapsedColumn(), transient=True,
+        TimeElapsedColumn(), transient=True, console=Console(stderr=True),
     ) as bar:
         task = bar.add_task("sim", total=sc.max_duration, simt=0.0)
 

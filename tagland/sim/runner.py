@@ -135,7 +135,7 @@ def simulate(scenario, out_dir: Path | None = None, *, video: bool = True,
         except OSError as exc:
             raise UserError(f"--out {out_dir}: cannot create it ({exc.strerror or exc.__class__.__name__})") from None
     try:
-        summary, telem, writer_frames = _fly(sc, pcfg, Pilot, apply_setpoint, build_observation, tmp if video else None,
+        summary, telem = _fly(sc, pcfg, Pilot, apply_setpoint, build_observation, tmp if video else None,
                                              progress)
         summary["wall_time_s"] = round(time.perf_counter() - wall0, 3)
         summary["real_time_factor"] = round(summary["sim_time_s"] / max(summary["wall_time_s"], 1e-9), 2)
@@ -228,7 +228,7 @@ def _fly(sc, pcfg, Pilot, apply_setpoint, build_observation, video_dir: Path | N
         progress(1.0)
     summary = _summary(sc, pcfg, world, judge, verdict, first_detection, pilot, fc)
     summary["first_tag_in_view_s"] = round(first_seen, 3) if first_seen is not None else None
-    return summary, telem, writer
+    return summary, telem
 
 
 def _summary(sc, pcfg, world, judge, verdict, first_detection, pilot, fc) -> dict:
