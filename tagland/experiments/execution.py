@@ -245,12 +245,17 @@ def run_trials(
             # Retries of a pool whose workers share their fate run alone, so a trial that kills its
             # worker every time cannot take an innocent retry down with it.
             limit = 1 if pool.shared_fate and pending and pending[0][1] else 2 * slots
+            broken = False
             while pending and len(inflight) < limit:
                 size = 1 if pending[0][1] else sizer.next(len(pending), slots)
                 chunk = [pending.popleft() for _ in range(min(size, len(pending)))]
-                inflight[pool.submit(run_chunk, trial_fn, [t for t, _ in chunk])] = chunk
-            done, _ = cf.wait(list(inflight), timeout=1.0, return_when=cf.FIRST_COMPLETED)
-            broken = False
+                try:
+                    inflight[pool.submit(run_chunk, trial_fn, [t for t, _ in chunk])] = chunk
+                except cf.process.BrokenProcessPool:  # a worker died since the last wait
+                    pending.extendleft(reversed(chunk))
+                    broken = True
+                    break
+            done, _ = cf.wait(list(inflight), timeout=0 if broken else 1.0, return_when=cf.FIRST_COMPLETED)
             for fut in done:
                 broken |= isinstance(fut.exception(), cf.process.BrokenProcessPool)
                 harvest(fut, inflight.pop(fut))
