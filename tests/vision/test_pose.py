@@ -82,3 +82,20 @@ def test_build_observation_fills_centre_pose_and_sizes(renderer, camera, board):
 def test_build_observation_without_detections(camera, board):
     obs = build_observation([], VehicleState(), None, camera, board)
     assert obs.detections == () and obs.board_center_px is None and obs.board_pose is None
+
+
+def test_level_pose_with_a_tilted_camera_uses_its_rotation(renderer, camera, board):
+    """A body-fixed camera tilted 20 deg: with R_world_from_camera as attitude the height stays right."""
+    th = np.radians(20.0)
+    tilt = np.array([[1, 0, 0], [0, np.cos(th), -np.sin(th)], [0, np.sin(th), np.cos(th)]])
+    R_wc = nadir_rotation(0.4) @ tilt
+    cam = np.array([0.0, 0.0, -0.5 - 4.0])
+    deck = (0.0, 0.0, -0.5, 1.1)
+    img = renderer.render(cam, R_wc, deck)
+    dets = TagDetector(board, decimate=1.0).detect(img)
+    assert dets
+    lev = board_pose(dets, camera, board, attitude=R_wc, level=True)
+    assert abs(height_above_board(lev) - 4.0) / 4.0 < 0.01
+    assert np.allclose(R_wc @ lev.R[:, 2], [0, 0, 1], atol=1e-9)
+    wrong = board_pose(dets, camera, board, attitude=VehicleState(), level=True)  # assumes nadir: biased
+    assert abs(height_above_board(wrong) - 4.0) > abs(height_above_board(lev) - 4.0)
