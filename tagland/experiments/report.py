@@ -1,7 +1,7 @@
 """OUT/summary.json and OUT/report.html (self-contained: plots embedded as PNG data URIs).
 
 Plots, every compare arm side by side: touchdown offset CDF, success rate vs rover speed (95 %
-Wilson bars), landing points on the board (deck frame: x forward along the board, y right;
+Wilson bars), touchdown offset (median, p95) vs rover speed, landing points on the board (deck frame: x forward along the board, y right;
 drawn with forward up), time to land. Both files are written to a temp name and renamed.
 """
 
@@ -122,6 +122,25 @@ def plot_success_vs_speed(by_speed: dict[str, list[dict[str, Any]]]) -> str:
     return _png(fig)
 
 
+def plot_offset_vs_speed(by_speed: dict[str, list[dict[str, Any]]]) -> str:
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for arm, groups in by_speed.items():
+        pts = [(g["rover_speed"], g["touchdown_offset_m"]["median"], g["touchdown_offset_m"]["p95"]) for g in groups
+               if g["touchdown_offset_m"]["median"] is not None]
+        if pts:
+            line, = ax.plot([p[0] for p in pts], [p[1] for p in pts], marker="o", label=f"{arm} median")
+            ax.plot([p[0] for p in pts], [p[2] for p in pts], marker="v", ls="--", color=line.get_color(),
+                    label=f"{arm} p95")
+    ax.axhline(OFFSET_LIMIT_M, color="k", ls=":", lw=0.8)
+    ax.set(xlabel="rover speed [m/s]", ylabel="touchdown offset [m]", title="Touchdown offset vs rover speed",
+           ylim=(0, None))
+    ax.grid(alpha=0.3)
+    _legend(ax)
+    return _png(fig)
+
+
 def plot_landing_points(per_arm: dict[str, list[dict[str, Any]]]) -> tuple[str, int]:
     import matplotlib.pyplot as plt
     from matplotlib.patches import Rectangle
@@ -150,7 +169,7 @@ def plot_landing_points(per_arm: dict[str, list[dict[str, Any]]]) -> tuple[str, 
         ax.set(xlim=(-reach * 0.75, reach * 0.75), ylim=(-reach, reach), aspect="equal", title=arm,
                xlabel="deck y (right) [m]", ylabel="deck x (forward) [m]")
         ax.grid(alpha=0.3)
-        _legend(ax, fontsize=7, loc="lower right")
+        _legend(ax, fontsize=7, loc="best")
     for ax in list(axes.flat)[len(arms):]:
         ax.set_visible(False)
     fig.suptitle("Touchdown points on the board")
@@ -251,6 +270,7 @@ def write_report(out: Path, rows: list[dict[str, Any]], doc: dict[str, Any], ser
     images = [
         ("Touchdown offset CDF", plot_offset_cdf(per_arm)),
         ("Success rate vs rover speed", plot_success_vs_speed(doc["by_speed"])),
+        ("Touchdown offset vs rover speed", plot_offset_vs_speed(doc["by_speed"])),
         ("Touchdown points on the board", landing_png),
         ("Time to land", plot_time_to_land(per_arm)),
     ]

@@ -111,7 +111,8 @@ def test_report_renders_with_embedded_plots_and_summary_fields(tmp_path, fake):
     html = (out / "report.html").read_text()
     images = re.findall(r'<img alt="([^"]+)" src="data:image/png;base64,([A-Za-z0-9+/=]+)"', html)
     assert [alt for alt, _ in images] == ["Touchdown offset CDF", "Success rate vs rover speed",
-                                          "Touchdown points on the board", "Time to land"]
+                                          "Touchdown offset vs rover speed", "Touchdown points on the board",
+                                          "Time to land"]
     assert all(base64.b64decode(b).startswith(b"\x89PNG\r\n\x1a\n") for _, b in images)
     assert "profile=linear" in html and "profile=table" in html and "no deck-frame touchdown point" not in html
 
