@@ -24,7 +24,7 @@ which knows the scenario's fields; this module holds the shape of the file and t
 
 from __future__ import annotations
 
-from typing import Any, Union
+from typing import Union
 
 from pydantic import Field
 
