@@ -9,7 +9,8 @@ Each frame is two inverse warps (`cv2.warpPerspective` with WARP_INVERSE_MAP): a
 texture over the whole frame (BORDER_WRAP, so the ground is endless), then the board texture into
 the board's bounding box only (BORDER_TRANSPARENT). Both textures are precomputed as mip levels
 (factor 2, INTER_AREA) and the level is picked from the image's pixels per metre at the plane, so
-the board neither aliases at 8 m nor blurs at 0.3 m (board level: 2 texels per pixel). Lens distortion is not rendered (pinhole).
+the board neither aliases at 8 m nor blurs at 0.3 m (board level: 2 texels per pixel). A camera
+with lens distortion gets the pinhole image remapped through its distortion (one cv2.remap).
 """
 
 from __future__ import annotations
@@ -85,20 +86,22 @@ def yaw_matrix(yaw: float) -> np.ndarray:
 
 
 class PlanarRenderer:
-    """Grey images of the ground and the board, seen by `camera` (pinhole; distortion ignored)."""
+    """Grey images of the ground and the board, seen by `camera` (with its lens distortion, if any)."""
 
     def __init__(self, camera: CameraModel, board: Board, ground_seed: int = 0) -> None:
         self.camera = camera
         self.board = board
-        self._Kinv = np.linalg.inv(camera.K)
+        # planes are drawn through an ideal pinhole camera `_pin`; with lens distortion that image
+        # is then remapped once per frame into the distorted camera (`_lens_maps`)
+        self._pin, self._maps = (camera, None) if not camera.has_distortion else _lens_maps(camera)
+        self._Kinv = np.linalg.inv(self._pin.K)
         g = ground_texture(ground_seed)
         # each level is stored as 3 x 3 tiles: shifted by whole tiles, the view stays inside the
         # texture, so warpPerspective keeps to its fast in-bounds path (BORDER_WRAP only as fallback)
         self._ground = [(ppm, np.tile(t, (3, 3))) for ppm, t in _mips(g, GROUND_PX_PER_M, GROUND_PX_PER_M, 1.0)]
         top = board_texture(board, BOARD_TOP_PX_PER_M)
         self._board = _mips(top, BOARD_TOP_PX_PER_M, BOARD_MAX_LEVEL_PX_PER_M, BOARD_MIN_LEVEL_PX_PER_M)
-        self._tile_m = GROUND_TILE_PX / GROUND_PX_PER_M
-        W, H = camera.width, camera.height
+        W, H = self._pin.width, self._pin.height
         self._img_corners = np.array([[-0.5, -0.5, 1], [W - 0.5, -0.5, 1], [W - 0.5, H - 0.5, 1], [-0.5, H - 0.5, 1]]).T
 
     # -- homographies (image pixel -> texture pixel), all rays d = R_wc K^-1 p in NED -------------
@@ -114,7 +117,7 @@ class PlanarRenderer:
         """Grey uint8 (H, W) frame. deck_pose = (north, east, down_of_deck_top, yaw_rad)."""
         import cv2
 
-        W, H = self.camera.width, self.camera.height
+        W, H = self._pin.width, self._pin.height
         C = np.asarray(cam_position_ned, dtype=np.float64).reshape(3)
         R = np.asarray(R_world_from_camera, dtype=np.float64).reshape(3, 3)
         RK = R @ self._Kinv  # pixel -> NED ray
@@ -126,7 +129,7 @@ class PlanarRenderer:
         else:
             # ground, world z = 0; camera centre reduced modulo the tile so numbers stay small
             depth = -C[2] / max(R[2, 2], 0.2)
-            ppm, tex = _pick(self._ground, self.camera.fx / depth)
+            ppm, tex = _pick(self._ground, self._pin.fx / depth)
             tile = tex.shape[0] / 3.0 / ppm  # metres per tile
             delta = np.array([C[0] % tile + tile, C[1] % tile + tile, C[2]])  # camera over the middle tile
             S = np.array([[0.0, ppm, 0.0], [ppm, 0.0, 0.0], [0.0, 0.0, 1.0]])  # (n, e) -> (u = e, v = n)
@@ -136,6 +139,9 @@ class PlanarRenderer:
         self._draw_board(img, C, R, RK, deck_pose, flags)
         if sky is not None:
             img[sky] = SKY_GREY
+        if self._maps is not None:
+            img = cv2.remap(img, self._maps[0], self._maps[1], cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT,
+                            borderValue=SKY_GREY)
         return _imperfections(img, rng, noise_std, blur_px, exposure)
 
     def _draw_board(self, img, C, R, RK, deck_pose, flags) -> None:
@@ -147,9 +153,9 @@ class PlanarRenderer:
             return  # camera at or below the deck top: it cannot see the board's face
         Rz = yaw_matrix(yaw)
         corners_cam = (R.T @ (Rz @ self.board.outline_board().T + np.array([[n], [e], [d]]) - C[:, None])).T
-        W, H = self.camera.width, self.camera.height
+        W, H = self._pin.width, self._pin.height
         if np.all(corners_cam[:, 2] > 1e-3):
-            px = self.camera.K @ corners_cam.T
+            px = self._pin.K @ corners_cam.T
             px = (px[:2] / px[2]).T
             x0, y0 = np.floor(px.min(axis=0)).astype(int) - 1
             x1, y1 = np.ceil(px.max(axis=0)).astype(int) + 2
@@ -160,7 +166,7 @@ class PlanarRenderer:
         else:
             x0, y0, x1, y1 = 0, 0, W, H
             zmin = 0.05
-        ppm, tex = _pick(self._board, BOARD_SUPERSAMPLE * self.camera.fx / max(zmin, 1e-3))
+        ppm, tex = _pick(self._board, BOARD_SUPERSAMPLE * self._pin.fx / max(zmin, 1e-3))
         b = self.board
         T = np.array([[0.0, ppm, b.width_m / 2 * ppm - 0.5], [-ppm, 0.0, b.length_m / 2 * ppm - 0.5], [0, 0, 1.0]])
         shift = np.array([[1.0, 0.0, x0], [0.0, 1.0, y0], [0.0, 0.0, 1.0]])
@@ -170,9 +176,26 @@ class PlanarRenderer:
         img[y0:y1, x0:x1] = roi
 
     def _sky_mask(self, RK: np.ndarray) -> np.ndarray:
-        W, H = self.camera.width, self.camera.height
+        W, H = self._pin.width, self._pin.height
         xs, ys = np.meshgrid(np.arange(W, dtype=np.float64), np.arange(H, dtype=np.float64))
         return RK[2, 0] * xs + RK[2, 1] * ys + RK[2, 2] <= 1e-9
+
+
+def _lens_maps(camera: CameraModel, max_scale: float = 3.0):
+    """(pinhole camera covering every ray of `camera`, (map_x, map_y) from camera pixels into it)."""
+    W, H = camera.width, camera.height
+    xs, ys = np.meshgrid(np.arange(W, dtype=np.float64), np.arange(H, dtype=np.float64))
+    rays = camera.unproject(np.stack([xs.ravel(), ys.ravel()], axis=1))
+    xy = rays[:, :2] / rays[:, 2:3]  # ideal normalised coordinates of each distorted pixel
+    fx, fy = camera.fx, camera.fy
+    lo = np.maximum(xy.min(axis=0), [-max_scale * W / 2 / fx, -max_scale * H / 2 / fy])
+    hi = np.minimum(xy.max(axis=0), [max_scale * W / 2 / fx, max_scale * H / 2 / fy])
+    cx, cy = -lo[0] * fx + 1.0, -lo[1] * fy + 1.0
+    Wp, Hp = int(np.ceil((hi[0] - lo[0]) * fx)) + 3, int(np.ceil((hi[1] - lo[1]) * fy)) + 3
+    pin = CameraModel(Wp, Hp, np.array([[fx, 0.0, cx], [0.0, fy, cy], [0.0, 0.0, 1.0]]))
+    mx = (xy[:, 0] * fx + cx).reshape(H, W).astype(np.float32)
+    my = (xy[:, 1] * fy + cy).reshape(H, W).astype(np.float32)
+    return pin, (mx, my)
 
 
 def _imperfections(img: np.ndarray, rng, noise_std: float, blur_px: float, exposure: float) -> np.ndarray:

@@ -123,3 +123,20 @@ def test_noise_is_seeded_and_has_the_asked_std(renderer):
     assert np.std(a - clean) == pytest.approx(3.0, rel=0.1)
     bright = renderer.render(*args, exposure=1.5).astype(float)
     assert bright.mean() > 1.3 * clean.mean()
+
+
+def test_lens_distortion_is_rendered(camera, board):
+    """A barrel lens: detected corners sit where the distorted camera projects the board."""
+    from tagland.vision.camera import CameraModel
+
+    lens = CameraModel(640, 480, camera.K, [-0.08, 0.01, 0.0, 0.0, 0.0])
+    r = PlanarRenderer(lens, board, ground_seed=1)
+    cam, R, deck = np.array([1.0, -1.2, -0.5 - 3.0]), nadir_rotation(0.3), (0.0, 0.0, -0.5, 0.5)
+    img = r.render(cam, R, deck)
+    dets = TagDetector(board, decimate=1.0).detect(img)
+    assert 0 in [d.tag_id for d in dets]
+    for d in dets:
+        expected = _project_board_corner(lens, cam, R, deck, d.tag_id, board)
+        assert np.max(np.abs(d.corners - expected)) < 0.5
+        pinhole = _project_board_corner(camera, cam, R, deck, d.tag_id, board)
+        assert np.max(np.abs(pinhole - expected)) > 2.0  # the lens really moved it
