@@ -99,3 +99,17 @@ def test_level_pose_with_a_tilted_camera_uses_its_rotation(renderer, camera, boa
     assert np.allclose(R_wc @ lev.R[:, 2], [0, 0, 1], atol=1e-9)
     wrong = board_pose(dets, camera, board, attitude=VehicleState(), level=True)  # assumes nadir: biased
     assert abs(height_above_board(wrong) - 4.0) > abs(height_above_board(lev) - 4.0)
+
+
+def test_pose_through_a_distorting_lens(camera, board):
+    from tagland.sim.render import PlanarRenderer
+    from tagland.vision.camera import CameraModel
+
+    lens = CameraModel(640, 480, camera.K, [-0.08, 0.01, 0.001, -0.001, 0.0])
+    r = PlanarRenderer(lens, board, ground_seed=2)
+    cam = np.array([0.9, -0.7, -0.5 - 3.0])  # board off-centre, where the lens bends most
+    img = r.render(cam, nadir_rotation(0.2), (0.0, 0.0, -0.5, 0.4))
+    obs = build_observation(TagDetector(board, decimate=1.0).detect(img), VehicleState(), 0.0, lens, board)
+    assert abs(height_above_board(obs.board_pose) - 3.0) / 3.0 < 0.01
+    expected = lens.project((nadir_rotation(0.2).T @ (np.array([0, 0, -0.5]) - cam)).reshape(1, 3))[0]
+    assert obs.board_center_px == pytest.approx(tuple(expected), abs=0.5)
