@@ -75,7 +75,8 @@ def batch(
         todo = [t for t in all_trials if t.trial_id not in st.done]
         done_before = len(all_trials) - len(todo)
         counts = {"ok": 0, "n": 0}
-        prior = [r for r in store.read_rows(out) if r["trial_id"] in {t.trial_id for t in all_trials}]
+        ids = {t.trial_id for t in all_trials}
+        prior = [r for r in store.read_rows(out) if r["trial_id"] in ids]
         counts["n"] = len(prior)
         counts["ok"] = sum(1 for r in prior if r.get("outcome") == metrics.SUCCESS)
         bar = _Progress(len(all_trials), done_before, counts, enabled=progress)
@@ -92,19 +93,19 @@ def batch(
                 stats = execution.run_trials(todo, trial_fn, pool, on_result,
                                              execution.ChunkSizer(cfg.chunk_size, cfg.task_seconds))
         except KeyboardInterrupt:
-            held = len({r["trial_id"] for r in store.read_rows(out)} & {t.trial_id for t in all_trials})
+            held = len({r["trial_id"] for r in store.read_rows(out)} & ids)
             print(f"tagland: interrupted: {out / store.TRIALS_CSV} holds {held}/{len(all_trials)} trials; "
                   "rerun the same command to resume", file=sys.stderr)
             raise typer.Exit(130)
         elapsed = time.monotonic() - t0
+        executor = cfg.scheduler or f"local x{pool.slots}"  # (ask the cluster while it is still connected)
 
-    ids = {t.trial_id for t in all_trials}
     rows = [r for r in store.read_rows(out) if r["trial_id"] in ids]
     arms = [a.label for a in plan.arms]
     series = {a.label: a.series for a in plan.arms}
     summary = metrics.batch_summary(rows, arms, series)
     run_info = {"run": {"elapsed_s": round(elapsed, 3), "trials_run": stats.finished, "trials_skipped": done_before,
-                        "lost": stats.lost, "executor": cfg.scheduler or f"local x{pool.slots}",
+                        "lost": stats.lost, "executor": executor,
                         "fingerprint": plan.fingerprint()}}
     doc = report.write_summary(out, summary, plan.definition(), run_info)
     path = report.write_report(out, rows, doc, series)
