@@ -78,7 +78,10 @@ def _pilot_for(cfg: FlyConfig, hover: float | None):
 def fly(cfg: FlyConfig, pilot_factory: Callable | None = None, say: Callable[[str], None] | None = None) -> dict:
     """Run one flight; returns the summary. UserError for bad input (before arming), FlyError for a
     flight that had to stop; KeyboardInterrupt after leaving offboard on Ctrl-C."""
-    return asyncio.run(fly_async(cfg, pilot_factory, say))
+    summary = asyncio.run(fly_async(cfg, pilot_factory, say))
+    if summary.get("outcome") == "interrupted":  # left offboard cleanly; the CLI exits 130
+        raise KeyboardInterrupt
+    return summary
 
 
 async def fly_async(cfg: FlyConfig, pilot_factory=None, say=None) -> dict:

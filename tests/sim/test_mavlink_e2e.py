@@ -182,3 +182,33 @@ def test_stalled_pilot_loop_the_watchdog_levels_the_vehicle(tmp_path):
     assert math.degrees(max(before)) > 3.0  # it was really tilted when the pilot hung
     assert level_at is not None and level_at - stall < 0.5
     assert t_hold is not None
+
+
+def test_ctrl_c_leaves_offboard_into_hold(tmp_path):
+    port, gcs_port = free_udp_port(), free_udp_port()
+    with GcsListener(gcs_port) as gcs:
+        sim = Sim(tmp_path, port, gcs_port)
+        try:
+            _wait_camera(sim.cam)
+            flyer = subprocess.Popen(
+                [*TAGLAND, "fly", "--connect", f"udpin://127.0.0.1:{port}", "--camera", sim.cam,
+                 "--out", str(tmp_path / "fly")],
+                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT,
+            )
+            assert gcs.wait_mode("offboard", 40.0) is not None
+            time.sleep(2.0)
+            flyer.send_signal(signal.SIGINT)
+            t_int = time.monotonic()
+            _, err = flyer.communicate(timeout=20)
+            t_hold = gcs.wait_mode("hold", 3.0, since=t_int)
+        finally:
+            summary = sim.stop()
+    rows = (tmp_path / "sim" / "telemetry.csv").read_text().splitlines()
+    header = rows[0].split(",")
+    last = dict(zip(header, rows[-1].split(",")))
+    print(f"\nCtrl-C: fly rc {flyer.returncode}, HOLD {t_hold - t_int:.2f} s later; {err.strip().splitlines()[-2:]}")
+    assert flyer.returncode == 130
+    assert "interrupted: levelled and left offboard into HOLD" in err and "Traceback" not in err
+    assert t_hold is not None and t_hold - t_int < 2.5
+    assert last["mode"] == "hold" and abs(float(last["target_roll_deg"])) < 1e-6  # no stale tilt left behind
+    assert json.loads((tmp_path / "fly" / "summary.json").read_text())["outcome"] == "interrupted"
