@@ -167,6 +167,10 @@ class MissionConfig(StrictModel):
     final_lost_grace_s: float = Field(
         1.0, ge=0.0, le=10.0, description="FINAL: target missing this long keeps the descent going, s."
     )
+    final_loss_command: Literal["level", "hold"] = Field(
+        "level", description="FINAL, target briefly missing: fly level, or hold the last command (keeps pace with "
+        "the deck while the camera is too close to see the tags).",
+    )
     final_max_tilt_deg: float | None = Field(
         None, gt=0.0, lt=90.0,
         description="FINAL: tilt commands clamped to this (the gear, not the body, should meet the deck). "
@@ -208,10 +212,10 @@ PRESETS: dict[str, PilotConfig] = {
     "paper": PilotConfig(name="paper"),
     "tagland": PilotConfig(
         name="tagland",
-        # damping 14 deg per m/s: at 6 the vehicle trailed the deck to touchdown (0.53-0.58 m, simulator, paper
-        # scenario, seeds 0-1); at 14: 0.03-0.09 m (seeds 0-2), and the toy point mass of tests/control lands at
-        # drag 0.3-1.4 /s, attitude lag 0.15-0.3 s. The offset integral helped the simulator too but lost the
-        # target on the low-drag toy, so it stays available and off.
+        # damping 14 deg per m/s: lands the toy point mass of tests/control at drag 0.3-1.4 /s and attitude lag
+        # 0.15-0.3 s (6 did not at low drag); in the simulator (paper scenario) 10/10 seeds land 0.24-0.30 m from
+        # the board centre, and 6-20 made little difference there. The offset integral also helped the simulator
+        # on one day's build but lost the target on the low-drag toy: available, off.
         grid=GridLawConfig(aim="board", damping_deg_per_m_s=14.0, yaw="hold"),
         descent=DescentConfig(
             law="range", slow_rate_m_s=0.4, fast_rate_m_s=1.0, range_source="size", final_action="track"

@@ -214,7 +214,8 @@ class Pilot:
             return self._attitude(*self._cmd, rate, veh, t)
         if state is State.FINAL:
             fresh = age is not None and age <= c.mission.track_hold_s
-            cmd = self._cmd if fresh else (0.0, 0.0)  # brief loss: level, keep descending
+            hold = fresh or c.mission.final_loss_command == "hold"
+            cmd = self._cmd if hold else (0.0, 0.0)  # brief loss: level (or held), keep descending
             lim = c.mission.final_max_tilt_deg
             if lim is not None:
                 cmd = (min(max(cmd[0], -lim), lim), min(max(cmd[1], -lim), lim))

@@ -200,6 +200,17 @@ def test_no_contact_high_above_the_deck_or_before_descending():
     assert p.status.state == "final"
 
 
+def test_final_brief_loss_can_hold_the_last_command():
+    for mode, expect_level in [("level", True), ("hold", False)]:
+        p = _airborne_pilot("tagland", mission={"final_loss_command": mode})
+        p.step(obs(1.0, tag(0.8, x=100.0)), 1.0)
+        last = p.step(obs(1.1, tag(0.8, x=100.0)), 1.1)
+        assert p.status.state == "final" and last.roll < 0
+        sp = p.step(blind(1.5), 1.5)
+        assert p.status.state == "final" and (sp.roll == 0.0) is expect_level
+        assert expect_level or sp.roll == last.roll
+
+
 def test_final_tilt_limit():
     p = _airborne_pilot("tagland", mission={"final_max_tilt_deg": 8.0})
     p.step(obs(1.0, tag(0.8, x=5.0, y=5.0)), 1.0)
