@@ -28,7 +28,7 @@ def fly(
     ),
     landing_target_frame: str = typer.Option("px4", "--landing-target-frame", help="px4 (LOCAL_NED x/y/z) or ardupilot (BODY_FRD angles)."),
     pilot_limit: float = typer.Option(0.25, "--watchdog-pilot-limit", help="Pilot loop stall limit, s."),
-    camera_limit: float = typer.Option(0.5, "--watchdog-camera-limit", help="Camera stall limit, s."),
+    camera_limit: float = typer.Option(1.0, "--watchdog-camera-limit", help="Camera stall limit, s."),
 ) -> None:
     """Fly the landing on PX4 (arm, take off to 8 m, hold, track the board in offboard attitude, land)."""
     from tagland.config import validate

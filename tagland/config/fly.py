@@ -21,7 +21,12 @@ class WatchdogConfig(StrictModel):
         description="Pilot loop silent this long (2.5 periods at 10 Hz; the loop's worst gap measured under a "
         "load average of 6 on 2 cores was 0.113 s) -> level, then HOLD, s.",
     )
-    camera_limit_s: float = Field(0.5, gt=0.0, le=10.0, description="No camera frame this long -> level, then HOLD, s.")
+    camera_limit_s: float = Field(
+        1.0, gt=0.0, le=10.0,
+        description="No camera frame this long -> level, then HOLD, s. Longer than the pilot's own limits: the pilot "
+        "already levels when the target is missing for mission.track_hold_s (0.3 s) and ignores frames older than "
+        "safety.max_observation_age_s (0.5 s); this is the backstop for a camera that is gone.",
+    )
     level_s: float = Field(0.5, ge=0.0, le=5.0, description="Level hover this long before HOLD, s.")
     period_s: float = Field(0.02, gt=0.0, le=0.5, description="Check period of the watchdog thread, s.")
 

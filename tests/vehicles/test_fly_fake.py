@@ -21,6 +21,8 @@ from tests.vehicles.fake_vehicle import ServedFake, free_udp_port
 from tests.vehicles.fly_harness import ScriptedPilot, SyntheticCamera
 from tests.vehicles.udp_proxy import UdpProxy
 
+pytestmark = pytest.mark.slow  # real time: each flight takes a few seconds
+
 
 def _cfg(port: int, camera: str, out, **kw) -> FlyConfig:
     return FlyConfig(connect=f"udpin://127.0.0.1:{port}", camera=camera, out=str(out), connect_timeout_s=5.0,
