@@ -139,3 +139,24 @@ def test_ctrl_c_levels_and_leaves_offboard_into_hold(tmp_path):
         assert abs(vehicle.ap.target[0]) < 1e-6 and abs(vehicle.ap.target[1]) < 1e-6
     assert summary["outcome"] == "interrupted"
     assert "HOLD" in summary["reason"]
+
+
+def test_offboard_refused_ends_in_hold_with_one_line(tmp_path):
+    port = free_udp_port()
+    with ServedFake(port) as vehicle, SyntheticCamera() as cam:
+        vehicle.ap.start_offboard = lambda: False  # PX4 says COMMAND_DENIED
+        with pytest.raises(FlyError, match="refused offboard") as err:
+            fly(_cfg(port, cam.url, tmp_path / "fly"), pilot_factory=lambda cfg, hover: ScriptedPilot(),
+                say=lambda s: None)
+        assert vehicle.ap.mode == FlightMode.HOLD and vehicle.ap.armed
+    assert "\n" not in str(err.value)
+    assert json.loads((tmp_path / "fly" / "summary.json").read_text())["outcome"] == "refused"
+
+
+def test_takeoff_denied_is_reported(tmp_path):
+    port = free_udp_port()
+    with ServedFake(port) as vehicle, SyntheticCamera() as cam:
+        vehicle.ap.takeoff = lambda alt: False
+        with pytest.raises(FlyError, match="PX4 refused takeoff: COMMAND_DENIED"):
+            fly(_cfg(port, cam.url, tmp_path / "fly"), pilot_factory=lambda cfg, hover: ScriptedPilot(),
+                say=lambda s: None)
