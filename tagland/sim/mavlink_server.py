@@ -171,6 +171,9 @@ class MavlinkServer:
                 self.params[msg.param_id] = (float(msg.param_value), self.params[msg.param_id][1])
             if msg.param_id in self.params:
                 self._send_param(link, msg.param_id)
+        elif kind == "MISSION_REQUEST_LIST":  # QGC/MAVProxy download missions on connect: there are none
+            link.mav.mission_count_send(msg.get_srcSystem(), msg.get_srcComponent(), 0,
+                                        getattr(msg, "mission_type", 0))
         elif kind == "LANDING_TARGET":  # a companion's vision for precision landing: kept for inspection
             self.landing_targets.append((t, msg.to_dict()))
             del self.landing_targets[:-100]

@@ -121,3 +121,24 @@ def test_offboard_loss_failsafe_switches_to_hold():
     assert served.ap.mode == FlightMode.HOLD
     assert served.server.failsafes and "offboard lost" in served.server.failsafes[0].reason
     assert 0.9 < dt < 1.5  # COM_OF_LOSS_T = 1 s
+
+
+def test_a_ground_station_on_the_second_link():
+    """What QGroundControl / MAVProxy do on connect, on the GCS link (pymavlink as the GCS)."""
+    from tests.vehicles.gcs_listener import GcsListener
+
+    port, gcs_port = free_udp_port(), free_udp_port()
+    with GcsListener(gcs_port) as gcs, ServedFake(port, gcs_port=gcs_port):
+        t0 = time.monotonic()
+        while not gcs.modes and time.monotonic() - t0 < 5:
+            time.sleep(0.05)
+        gcs.conn.mav.param_request_list_send(1, 1)
+        gcs.conn.mav.mission_request_list_send(1, 1, 0)
+        t0 = time.monotonic()
+        while time.monotonic() - t0 < 3 and not ("MISSION_COUNT" in gcs.other and len(gcs.other.get("PARAM_VALUE", [])) >= 5):
+            time.sleep(0.05)
+    assert gcs.modes and gcs.modes[-1][3] == 12  # MAV_AUTOPILOT_PX4
+    assert gcs.attitude  # the telemetry streams reach the GCS link too
+    params = {m.param_id: m.param_value for m in gcs.other["PARAM_VALUE"]}
+    assert params["MIS_TAKEOFF_ALT"] == pytest.approx(2.5) and params["COM_OF_LOSS_T"] == pytest.approx(1.0)
+    assert gcs.other["MISSION_COUNT"][-1].count == 0

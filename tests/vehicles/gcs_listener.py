@@ -20,6 +20,7 @@ class GcsListener:
         self.modes: list[tuple[float, str, bool, int]] = []  # (monotonic, mode, armed, autopilot)
         self.attitude: list[tuple[float, float, float]] = []  # (monotonic, roll, pitch) rad
         self.texts: list[tuple[float, str]] = []  # (monotonic, STATUSTEXT)
+        self.other: dict[str, list] = {}  # every other message type: its latest 50 messages
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, daemon=True)
 
@@ -36,6 +37,10 @@ class GcsListener:
                 self.attitude.append((now, msg.roll, msg.pitch))
             elif kind == "STATUSTEXT":
                 self.texts.append((now, msg.text))
+            else:
+                lst = self.other.setdefault(kind, [])
+                lst.append(msg)
+                del lst[:-50]
 
     def mode(self) -> str | None:
         return self.modes[-1][1] if self.modes else None
