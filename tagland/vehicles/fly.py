@@ -123,6 +123,10 @@ async def fly_async(cfg: FlyConfig, pilot_factory=None, say=None) -> dict:
             finally:
                 loop.finish()
         summary.update(version=__version__, config=cfg.model_dump())
+        if tmp is not None and (tmp / "telemetry.csv").exists():
+            from tagland.vehicles.fly_figures import write_fly_figures
+
+            write_fly_figures(tmp / "telemetry.csv", tmp)
         if tmp is not None:
             (tmp / "summary.json").write_text(json.dumps(summary, indent=2, default=str) + "\n")
             if out.exists():

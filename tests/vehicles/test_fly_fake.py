@@ -72,6 +72,7 @@ def test_stalled_pilot_loop_is_levelled_then_held(tmp_path):
     assert level_at is not None and level_at - stall < 0.5, f"levelled {level_at - stall:.3f} s after the stall"
     assert 0.0 < summary["watchdog"]["reaction_s"] < 0.45
     assert (tmp_path / "fly" / "telemetry.csv").read_text().count("\n") > 10
+    assert (tmp_path / "fly" / "fig11_attitude.png").stat().st_size > 1000
 
 
 def test_camera_stall_is_levelled_then_held(tmp_path):
