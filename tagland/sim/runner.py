@@ -11,8 +11,9 @@ Built on `tagland.sim.world.SimWorld` (the same simulator `tagland sim --mavlink
   Frames between pilot steps are rendered only for the video; a separate overlay detector
   annotates them, so the flight is identical with and without video.
 - `scenario.dropout`: the probability that a pilot frame's detections are lost.
-`first_detection_s` is the first frame with the board once the pilot searches (the paper starts
-detection after the climb to 8 m); `time_to_land_s` runs from there to touchdown.
+As in the paper's Figure 8, detection starts once the climb is over (the pilot has left take-off);
+`first_detection_s` is the capture time of the first frame with the board, `time_to_land_s`
+runs from there to touchdown.
 Randomness (image noise, dropouts, gusts, estimator bias, which of 16 ground textures) comes
 from the seed.
 
@@ -182,7 +183,7 @@ def _fly(sc, pcfg, Pilot, apply_setpoint, build_observation, video_dir: Path | N
     n_max = math.ceil(sc.max_duration / dt)
     sp = None
     status = pilot.status
-    first_detection = first_seen = None
+    first_detection = None
     pilot_dets: dict[int, list] = {}
     verdict = None
     for n in range(n_max + 1):
@@ -191,16 +192,14 @@ def _fly(sc, pcfg, Pilot, apply_setpoint, build_observation, video_dir: Path | N
         if n % pilot_every == 0:
             kf = frames.latest_before(t - sc.latency)
             dets, cap = [], None
-            if kf is not None:
+            if kf is not None and status.state not in ("init", "takeoff"):  # Figure 8: detect once at altitude
                 cap = frames.poses[kf][0]
                 dets = detect(frames.image(kf), cap)
                 if sc.dropout > 0.0 and drop_rng.random() < sc.dropout:
                     dets = []
                 pilot_dets[kf] = dets
-                if dets and first_seen is None:
-                    first_seen = cap
-                if dets and first_detection is None and status.state not in ("init", "takeoff"):
-                    first_detection = cap  # the paper starts detection once it loiters at altitude
+                if dets and first_detection is None:
+                    first_detection = cap
             obs = build_observation(dets, fc.state(), cap, camera, board)
             sp = pilot.step(obs, t)
             status = pilot.status
@@ -227,7 +226,6 @@ def _fly(sc, pcfg, Pilot, apply_setpoint, build_observation, video_dir: Path | N
     if progress is not None:
         progress(1.0)
     summary = _summary(sc, pcfg, world, judge, verdict, first_detection, pilot, fc)
-    summary["first_tag_in_view_s"] = round(first_seen, 3) if first_seen is not None else None
     return summary, telem
 
 
