@@ -91,3 +91,12 @@ def test_rover_starting_on_the_vehicle(tmp_path, capsys):
     out = tmp_path / "o"
     _one_line_exit_2(capsys, ["sim", "--no-video", "--rover-radius", "1", "--out", str(out)], "rover starts")
     assert not out.exists() and not list(tmp_path.iterdir())
+
+
+def test_flags_override_the_scenario_file(tmp_path):
+    from tagland.cli.sim import load_scenario
+
+    f = tmp_path / "s.toml"
+    f.write_text('rover_speed = 2.0\nrover_path = "line"\ngust = 1.5\n')
+    sc = load_scenario(f, {"rover_speed": "0.5", "seed": "7", "wind": None})
+    assert (sc.rover_speed, sc.rover_path, sc.gust, sc.seed, sc.wind) == (0.5, "line", 1.5, 7, 0.0)
