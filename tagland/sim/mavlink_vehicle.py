@@ -48,15 +48,13 @@ class _Stop(Exception):
 
 
 def _check_out_dir(out_dir: str | Path | None) -> Path | None:
+    """Same rule as the lockstep simulator: a new or empty directory we can create."""
     if out_dir is None:
         return None
-    out = Path(out_dir)
-    if out.exists() and not out.is_dir():
-        raise UserError(f"--out {out}: exists and is not a directory")
-    parent = out if out.exists() else out.parent
-    if not parent.exists() or not os.access(parent, os.W_OK):
-        raise UserError(f"--out {out}: cannot write there")
-    return out
+    from tagland.sim.runner import check_out_dir
+
+    check_out_dir(Path(out_dir))
+    return Path(out_dir)
 
 
 def kinematics_of(world, home_ned: np.ndarray) -> Kinematics:
@@ -108,7 +106,13 @@ def serve(
         server.close()
         raise
     rng = np.random.default_rng(scenario.seed)
-    tmp = Path(tempfile.mkdtemp(prefix=".sim-mavlink-", dir=out.parent if out and not out.exists() else out)) if out else None
+    tmp = None
+    if out is not None:  # every input checked: now a hidden temp dir next to the output
+        out.parent.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=out.parent))
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o777 & ~umask)  # mkdtemp makes it 0700; the output is an ordinary directory
     rows: list[list] = []
     say(
         f"tagland sim: serving a PX4 vehicle on {link}" + (f", GCS on {gcs}" if gcs else "")
@@ -163,6 +167,10 @@ def serve(
             time.sleep(LOOP_SLEEP_S)
     except (KeyboardInterrupt, _Stop):
         verdict = verdict or Verdict("interrupted", "stopped by Ctrl-C / SIGTERM")
+    except BaseException:
+        if tmp is not None:  # a failure of ours: leave nothing half-written
+            shutil.rmtree(tmp, ignore_errors=True)
+        raise
     finally:
         if old_term is not None:
             signal.signal(signal.SIGTERM, old_term)
@@ -223,10 +231,9 @@ def _write(tmp: Path, summary: dict, rows: list, out: Path) -> None:
         w.writerow(COLUMNS)
         w.writerows(rows)
     (tmp / "summary.json").write_text(json.dumps(summary, indent=2, default=str) + "\n")
-    out.mkdir(parents=True, exist_ok=True)
-    for name in ("telemetry.csv", "summary.json"):
-        os.replace(tmp / name, out / name)
-    shutil.rmtree(tmp, ignore_errors=True)
+    if out.exists():
+        out.rmdir()  # checked empty before the run
+    os.replace(tmp, out)
 
 
 def main(argv: list[str] | None = None) -> int:

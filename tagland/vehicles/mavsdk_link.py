@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import asyncio
 import math
-import re
 import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
@@ -36,47 +35,13 @@ from tagland.types import (
     VehicleState,
 )
 
-_URL = re.compile(r"^(udpin|udpout|tcpin|tcpout)://([A-Za-z0-9_.\-]*):(\d{1,5})$|^serial://\S+(:\d+)?$")
-
-
-OFFBOARD_CONFIRM_S = 2.5  # PX4 heartbeats at 1 Hz: allow two of them to show the new mode
-
-
-class FlyError(Exception):
-    """The flight cannot go on (link lost, offboard refused, watchdog tripped); str is one line."""
-
-
-def check_connect_url(url: str) -> str:
-    u = url.strip()
-    m = _URL.match(u)
-    if not m or (m.group(3) and not 0 < int(m.group(3)) < 65536):
-        raise UserError(
-            f"--connect {url!r}: not a MAVSDK connection URL (e.g. udpin://0.0.0.0:14540, "
-            "udpout://HOST:PORT, tcpout://HOST:PORT, serial:///dev/ttyACM0:57600)"
-        )
-    if m.group(1) in ("udpout", "tcpout") and not m.group(2):
-        raise UserError(f"--connect {url!r}: {m.group(1)} needs a host")
-    return u
-
-
-def _mode_of(fm) -> FlightMode:
-    name = getattr(fm, "name", str(fm))
-    return {
-        "TAKEOFF": FlightMode.TAKEOFF, "HOLD": FlightMode.HOLD, "OFFBOARD": FlightMode.OFFBOARD,
-        "LAND": FlightMode.LAND, "RETURN_TO_LAUNCH": FlightMode.RTL, "MANUAL": FlightMode.MANUAL,
-    }.get(name, FlightMode.UNKNOWN)
-
-
-def quiet_mavsdk_logs(sink=None) -> None:
-    """Route MAVSDK's C++ log lines (stdout by default) to `sink(level, text)`, or drop them."""
-    from mavsdk.logging import LogLevel, log_subscribe
-
-    def cb(level, message, file, line) -> bool:
-        if sink is not None and level >= LogLevel.WARN:
-            sink(level.name.lower(), message)
-        return True
-
-    log_subscribe(cb)
+from tagland.vehicles.mavsdk_common import (  # noqa: F401 (re-exported: fly and the CLI import them from here)
+    OFFBOARD_CONFIRM_S,
+    FlyError,
+    check_connect_url,
+    mode_of,
+    quiet_mavsdk_logs,
+)
 
 
 class MavsdkLink:
@@ -168,7 +133,7 @@ class MavsdkLink:
             "local": (tel.subscribe_position_velocity_ned, pv),
             "armed": (tel.subscribe_armed, lambda a: v.update(armed=bool(a))),
             "landed": (tel.subscribe_landed_state, lambda s: v.update(landed=s.name == "ON_GROUND")),
-            "mode": (tel.subscribe_flight_mode, lambda fm: v.update(mode=_mode_of(fm))),
+            "mode": (tel.subscribe_flight_mode, lambda fm: v.update(mode=mode_of(fm))),
         }
         for name, (sub, fn) in streams.items():
             self._tasks.append(asyncio.ensure_future(self._consume(name, sub(), fn)))

@@ -100,3 +100,12 @@ def test_dead_stream_url_is_one_line_on_the_real_stderr():
                        capture_output=True, text=True, timeout=60)
     assert r.returncode == 2
     assert r.stderr.strip().splitlines() == [r.stderr.strip()] and "nothing serving it" in r.stderr
+
+
+def test_connect_url_spellings():
+    from tagland.vehicles.mavsdk_link import check_connect_url
+
+    assert check_connect_url("udp://:14540") == "udpin://0.0.0.0:14540"  # MAVSDK's deprecated listening form
+    assert check_connect_url("udpin://127.0.0.1:14540") == "udpin://127.0.0.1:14540"
+    assert check_connect_url("tcp://10.0.0.2:5760") == "tcpout://10.0.0.2:5760"
+    assert check_connect_url("serial:///dev/ttyACM0:57600") == "serial:///dev/ttyACM0:57600"
