@@ -99,6 +99,13 @@ class HexacopterParams:
     skid_x_center: float = -0.005
     skid_half_length: float = 0.15
     skid_radius: float = 0.012209
+    # Leg struts: the SDF's collision_bar cylinders (centre y = -+0.08503, z = -0.121187, tilted by
+    # -+0.501318 rad about x, radius 0.00914984, length 0.176893), from the body down to the skids.
+    strut_center_y: float = 0.08503
+    strut_center_z: float = -0.121187
+    strut_roll: float = 0.501318
+    strut_radius: float = 0.00914984
+    strut_half_length: float = 0.176893 / 2
     body_box_half: tuple[float, float, float] = (0.335, 0.335, 0.075)  # SDF base_link_collision box / 2
     camera_pos_flu: tuple[float, float, float] = (0.0, 0.0, -0.162)  # SDF camera sensor pose
     gravity: float = 9.80665

@@ -4,8 +4,8 @@ MuJoCo's world frame here is NWU (x north, y west, z up) so that it is right-han
 the vehicle body frame is the SDF's FLU. `tagland.sim.world` converts both to NED / FRD.
 
 - `vehicle`: one free body with the composite mass/inertia of the Typhoon H480 SDF links; its
-  colliding geoms are the two landing skids (capsules standing in for the SDF's cylinders) and the
-  body box. Rotor forces are applied by the world every step (xfrc_applied), not by actuators.
+  colliding geoms are the two landing skids and the two leg struts (capsules standing in for the
+  SDF's cylinders) and the body box. Rotor forces are applied by the world every step (xfrc_applied), not by actuators.
 - `rover_x` / `rover_y` / `rover_yaw`: the rover as a chain of slide x, slide y and hinge z
   joints; the world sets their velocities every step so that the deck follows the path and
   really carries whatever rests on it (a mocap body would not).
@@ -41,6 +41,15 @@ def build_mjcf(p: HexacopterParams, board_size=(3.0, 1.0), timestep: float = 0.0
         f'fromto="{x0} {y} {p.skid_z} {x1} {y} {p.skid_z}" contype="2" conaffinity="1" rgba=".2 .2 .2 1"/>'
         for side, y in (("left", p.skid_y), ("right", -p.skid_y))
     )
+    struts = []
+    for side, sgn in (("left", +1), ("right", -1)):  # SDF "left_leg" is at -y; names follow FLU +y here
+        ay, az = -sgn * np.sin(p.strut_roll), np.cos(p.strut_roll)  # Rx(roll) (0, 0, 1)
+        cy, cz, h = sgn * p.strut_center_y, p.strut_center_z, p.strut_half_length
+        a = (0.0, cy - h * ay, cz - h * az)
+        b = (0.0, cy + h * ay, cz + h * az)
+        struts.append(f'      <geom name="strut_{side}" type="capsule" size="{p.strut_radius}" fromto="{_f(a)} {_f(b)}" '
+                      f'contype="2" conaffinity="1" rgba=".2 .2 .2 1"/>')
+    skids += "\n" + "\n".join(struts)
     spawn_z = -p.gear_bottom_flu + 0.002
     bl, bw = board_size
     rl, rw, rh = ROVER_SIZE

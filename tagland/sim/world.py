@@ -101,7 +101,7 @@ class SimWorld:
         self._vv = m.joint("vehicle").dofadr[0]
         self._rq = [m.joint(n).qposadr[0] for n in ("rover_x", "rover_y", "rover_yaw")]
         self._rv = [m.joint(n).dofadr[0] for n in ("rover_x", "rover_y", "rover_yaw")]
-        self._gear = {m.geom("skid_left").id, m.geom("skid_right").id}
+        self._gear = {m.geom(n).id for n in ("skid_left", "skid_right", "strut_left", "strut_right")}
         self._box = m.geom("body_box").id
         self._deck = {m.geom("board").id, m.geom("rover_body").id}
         self._ground = m.geom("ground").id
