@@ -118,6 +118,8 @@ class FlightLoop:
             self._announce(st)
             if st.state == "landed" and not vs.armed:
                 self.landed_t = t
+                if any(tr.target == "abort" for tr in st.transitions):
+                    return "aborted", "pilot aborted, then the vehicle landed where it was"
                 return "landed", "pilot landed and the vehicle disarmed"
             if st.state == "abort" and isinstance(sp, (HoldSetpoint, IdleSetpoint)) and vs.mode == FlightMode.HOLD:
                 return "aborted", st.transitions[-1].reason if st.transitions else "pilot aborted"
