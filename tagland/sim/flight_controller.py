@@ -33,8 +33,11 @@ speed < LNDMC_XY_VEL_MAX 1.5 m/s, while in LAND or below 60 % of the min..hover 
 0.35 s, then maybe-landed (below 30 % of that range, rates < LNDMC_ROT_MAX 20 deg/s) for 0.25 s,
 then landed after 0.3 s more; disarm COM_DISARM_LAND later. It runs in every mode, as in PX4.
 
-State estimate: truth plus a constant attitude bias drawn from the seed (std 0.3 deg on roll and
-pitch, an EKF/IMU-alignment error), so that runs with different seeds differ like SITL runs do.
+State estimate (PX4's EKF stands in between truth and control): truth plus a constant attitude
+bias drawn from the seed (std 0.3 deg on roll and pitch, an IMU-alignment error) and slowly
+wandering position and velocity errors (first-order Gauss-Markov, std 0.05 m and 0.05 m/s,
+correlation time 2 s, GPS-grade), so that runs with different seeds differ as SITL runs do.
+The same estimate is what `state()` reports to the pilot.
 Frames: world NED, body FRD.
 """
 
@@ -49,6 +52,7 @@ from tagland.sim.hexacopter import HexacopterParams
 from tagland.types import FlightMode, VehicleState
 
 POSITION_HZ = 100.0
+ESTIMATE_ERROR_PERIOD_S = 0.02
 
 
 @dataclass(frozen=True)
@@ -78,6 +82,9 @@ class FlightControllerParams:
     land_xy_vel_max: float = 1.5  # LNDMC_XY_VEL_MAX
     land_rot_max_deg: float = 20.0  # LNDMC_ROT_MAX
     attitude_bias_std_deg: float = 0.3
+    position_error_std_m: float = 0.05  # EKF position error (Gauss-Markov, see the module docstring)
+    velocity_error_std_m_s: float = 0.05  # EKF velocity error
+    estimate_error_tau_s: float = 2.0
 
 
 @dataclass
@@ -134,6 +141,10 @@ class FlightController:
         rng = np.random.default_rng([seed, 0xFC])
         b = np.radians(self.c.attitude_bias_std_deg) * rng.normal(size=2)
         self.R_bias = euler_to_R(b[0], b[1], 0.0)
+        self._est_rng = rng
+        self._est_sigma = np.array([self.c.position_error_std_m] * 3 + [self.c.velocity_error_std_m_s] * 3)
+        self._est_err = self._est_sigma * rng.normal(size=6)
+        self._est_err_t = 0.0
         self.home = np.zeros(3)
         self.now = 0.0
         self.armed = False
@@ -238,7 +249,12 @@ class FlightController:
         `POSITION_HZ`, as PX4 runs mc_pos_control on each local-position estimate.
         """
         self.now = t
-        est = Kinematics(kin.pos, kin.vel, kin.R @ self.R_bias, kin.omega)
+        if t - self._est_err_t >= ESTIMATE_ERROR_PERIOD_S - 1e-9:  # EKF error: Gauss-Markov at 50 Hz
+            phi = math.exp(-(t - self._est_err_t) / self.c.estimate_error_tau_s)
+            self._est_err = phi * self._est_err + math.sqrt(1 - phi * phi) * self._est_sigma * self._est_rng.normal(size=6)
+            self._est_err_t = t
+        e = self._est_err
+        est = Kinematics(kin.pos + e[:3], kin.vel + e[3:], kin.R @ self.R_bias, kin.omega)
         self._est = est
         if not self.armed:
             self._collective = 0.0
