@@ -37,9 +37,11 @@ def test_a_rover_too_fast_to_follow_is_missed_or_aborted_not_a_crash():
     assert s["first_detection_s"] is not None  # it did see the board, it just could not keep it
 
 
-def test_same_seed_same_summary_with_or_without_video(tmp_path):
+def test_same_seed_same_summary_with_or_without_video(tmp_path, monkeypatch):
     sc = ScenarioConfig(max_duration=9.0, seed=5, image_noise=3.0, gust=0.5, wind=1.0)
+    monkeypatch.chdir(tmp_path)
     a = simulate(sc, None, video=False)
+    assert not list(tmp_path.iterdir())  # out_dir=None writes nothing
     b = simulate(sc, tmp_path / "run", video=True)
     assert _stable(a) == _stable(b)
     c = simulate(sc.model_copy(update={"seed": 6}), None, video=False)
