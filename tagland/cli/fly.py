@@ -50,7 +50,7 @@ def fly(
         raise typer.Exit(1) from None
     parts = [f"tagland fly: {summary['outcome']} after {summary['flight_time_s']:.1f} s"]
     if summary.get("time_to_land_s") is not None:
-        parts.append(f"{summary['time_to_land_s']:.1f} s from first detection to landed")
+        parts.append(f"{summary['time_to_land_s']:.1f} s from the tag seen at altitude to landed")
     if out:
         parts.append(f"log in {out}/")
     typer.echo("; ".join(parts))

@@ -147,13 +147,16 @@ class FlightLoop:
     def _summary(self, outcome: str, reason: str) -> dict:
         v, trip = self.vision, self.watchdog.trip
         first = v.first_detection_t
+        # as the simulator counts it: from the tag being seen once the climb is over (search -> track)
+        track = next((tr.t for tr in self.pilot.status.transitions if tr.target == "track"), None)
         return {
             "outcome": outcome,
             "reason": reason,
             "error": outcome in ERROR_OUTCOMES,
             "flight_time_s": round(self.t(), 3),
             "first_detection_t_s": first,
-            "time_to_land_s": (self.landed_t - first) if self.landed_t is not None and first is not None else None,
+            "first_track_t_s": track,
+            "time_to_land_s": (self.landed_t - track) if self.landed_t is not None and track is not None else None,
             "pilot_steps": self.steps,
             "max_step_gap_s": round(self.max_step_gap_s, 4),
             "frames": v.frames,
