@@ -5,7 +5,8 @@ timeout (a bad source is a one-line UserError, raised before anything is armed),
 thread keeps only the newest frame: a consumer slower than the camera skips frames instead of
 working on ever older ones (latency stays one frame). Video files play at their own frame rate,
 as a camera would deliver them. Frames are grey uint8 (the detector's input), stamped with the
-`time.monotonic()` at which they arrived.
+`time.monotonic()` at which they arrived. A stream URL that refuses connections is retried until
+the timeout (its server may still be starting).
 """
 
 from __future__ import annotations
@@ -80,16 +81,25 @@ class CameraSource:
             os.environ.setdefault("OPENCV_FFMPEG_CAPTURE_OPTIONS", "fflags;nobuffer|flags;low_delay")
         result: dict = {}
 
+        deadline = time.monotonic() + timeout_s
+
         def opener() -> None:
             import cv2
 
-            try:
-                cap = cv2.VideoCapture(target) if kind != "device" else cv2.VideoCapture(target, cv2.CAP_ANY)
-                ok = cap.isOpened()
-                first = cap.read()[1] if ok else None
-                result["cap"], result["ok"], result["first"] = cap, ok, first
-            except cv2.error as exc:  # pragma: no cover (backend-specific)
-                result["error"] = str(exc).splitlines()[0]
+            while True:
+                try:
+                    cap = cv2.VideoCapture(target) if kind != "device" else cv2.VideoCapture(target, cv2.CAP_ANY)
+                    ok = cap.isOpened()
+                    first = cap.read()[1] if ok else None
+                    result["cap"], result["ok"], result["first"] = cap, ok, first
+                except cv2.error as exc:  # pragma: no cover (backend-specific)
+                    result["error"] = str(exc).splitlines()[0]
+                    return
+                # a stream whose server is still starting (a simulator building its world): try again
+                if ok or kind != "url" or time.monotonic() + 0.25 >= deadline:
+                    return
+                cap.release()
+                time.sleep(0.25)
 
         th = threading.Thread(target=opener, name="camera-open", daemon=True)
         th.start()
@@ -99,7 +109,8 @@ class CameraSource:
         if "error" in result:
             raise UserError(f"--camera {spec}: cannot open ({result['error']})")
         if not result.get("ok"):
-            what = {"url": "stream (nothing serving it?)", "device": "camera device", "file": "video"}[kind]
+            what = {"url": f"stream (nothing serving it for {timeout_s:g} s?)", "device": "camera device",
+                    "file": "video"}[kind]
             raise UserError(f"--camera {spec}: cannot open as a {what}")
         if result.get("first") is None:
             result["cap"].release()

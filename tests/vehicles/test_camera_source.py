@@ -46,3 +46,30 @@ def test_mjpeg_stream_round_trip():
         src.close()
     assert f1.image.shape == (120, 160) and f2.index > f1.index
     assert abs(float(f1.image.mean()) - 100.0) < 5.0
+
+
+def test_stream_that_comes_up_late_is_waited_for():
+    import socket
+    import threading
+
+    from tagland.sim.camera_stream import CameraStreamServer
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    holder = {}
+
+    def late():
+        time.sleep(1.0)
+        holder["srv"] = srv = CameraStreamServer(f"http://127.0.0.1:{port}/camera.mjpg")
+        for _ in range(60):
+            srv.publish(np.full((48, 64), 128, np.uint8))
+            time.sleep(1 / 30)
+
+    th = threading.Thread(target=late, daemon=True)
+    th.start()
+    src = CameraSource.open(f"http://127.0.0.1:{port}/camera.mjpg", timeout_s=5.0)
+    assert src.latest().image.shape == (48, 64)
+    src.close()
+    th.join()
+    holder["srv"].close()

@@ -63,7 +63,7 @@ def _bad_cameras(tmp_path):
         "missing": (str(tmp_path / "nope.mp4"), "no such"),
         "directory": (str(tmp_path), "directory"),
         "text file": (str(text), "cannot open"),
-        "dead url": (f"http://127.0.0.1:{_free_tcp_port()}/camera.mjpg", "--camera"),
+        "dead url": (f"http://127.0.0.1:{_free_tcp_port()}/camera.mjpg", "nothing serving it for 3 s"),
         "bad scheme": ("ftp://127.0.0.1/x", "unsupported URL scheme"),
     }
 
@@ -96,7 +96,7 @@ def test_dead_stream_url_is_one_line_on_the_real_stderr():
     import sys
 
     r = subprocess.run([sys.executable, "-m", "tagland.cli.main", "fly", "--connect", "udpin://127.0.0.1:14540",
-                        "--camera", f"http://127.0.0.1:{_free_tcp_port()}/camera.mjpg"],
+                        "--camera", f"http://127.0.0.1:{_free_tcp_port()}/camera.mjpg", "--camera-timeout", "1"],
                        capture_output=True, text=True, timeout=60)
     assert r.returncode == 2
     assert r.stderr.strip().splitlines() == [r.stderr.strip()] and "nothing serving it" in r.stderr
