@@ -215,3 +215,11 @@ def test_a_speed_grid_as_compare_gives_one_curve_per_profile(tmp_path, fake):
     for curve in doc["by_speed"].values():
         assert [g["rover_speed"] for g in curve] == [0.5, 1.0, 3.0] and all(g["trials"] == 4 for g in curve)
     assert doc["arms"]["profile=table rover_speed=3.0"]["trials"] == 4
+
+
+def test_progress_bar_shows_success_so_far_and_eta(tmp_path, fake, capsys):
+    assert main(["batch", "--out", str(tmp_path / "p"), "--trials", "6", "-j", "1"]) == 0
+    err = capsys.readouterr().err
+    assert "6/6" in err and "ETA" in err
+    ok = sum(1 for r in csv.DictReader(open(tmp_path / "p" / "trials.csv")) if r["outcome"] == "landed")
+    assert f"success {100 * ok / 6:.1f}% ({ok}/6)" in err
