@@ -104,7 +104,8 @@ def batch(
     arms = [a.label for a in plan.arms]
     series = {a.label: a.series for a in plan.arms}
     summary = metrics.batch_summary(rows, arms, series)
-    run_info = {"run": {"elapsed_s": round(elapsed, 3), "trials_run": stats.finished, "trials_skipped": done_before,
+    run_info = {"run": {"elapsed_s": round(elapsed, 3), "trials_planned": len(all_trials),
+                        "trials_run": stats.finished, "trials_skipped": done_before,
                         "lost": stats.lost, "executor": executor,
                         "fingerprint": plan.fingerprint()}}
     doc = report.write_summary(out, summary, plan.definition(), run_info)
