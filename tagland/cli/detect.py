@@ -40,7 +40,6 @@ def detect(
     max_frames: Optional[int] = typer.Option(None, "--max-frames", min=1, help="Stop a video/camera after N frames."),
 ) -> None:
     """Detect tag36h11 tags; print them per frame (--json for machine-readable lines)."""
-    import cv2
 
     from tagland.vision.board import load_board
     from tagland.vision.calibration import load_calibration

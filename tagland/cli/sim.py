@@ -75,7 +75,7 @@ def sim(
         typer.echo(f"tagland sim --mavlink: {summary.get('outcome', 'done')}", err=True)
         return 0
 
-    from tagland.sim.runner import check_out_dir, simulate
+    from tagland.output_dir import check_out_dir
 
     if out is None:
         out = Path("runs") / time.strftime("%Y%m%d-%H%M%S", time.gmtime())

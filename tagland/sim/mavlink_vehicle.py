@@ -16,11 +16,8 @@ from __future__ import annotations
 import csv
 import json
 import math
-import os
-import shutil
 import signal
 import sys
-import tempfile
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -28,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from tagland.errors import UserError
+from tagland.output_dir import check_out_dir, discard, make_staging_dir, publish
 from tagland.sim.mavlink_link import parse_link_url
 from tagland.sim.mavlink_telemetry import Kinematics
 
@@ -45,16 +43,6 @@ COLUMNS = [
 
 class _Stop(Exception):
     pass
-
-
-def _check_out_dir(out_dir: str | Path | None) -> Path | None:
-    """Same rule as the lockstep simulator: a new or empty directory we can create."""
-    if out_dir is None:
-        return None
-    from tagland.sim.runner import check_out_dir
-
-    check_out_dir(Path(out_dir))
-    return Path(out_dir)
 
 
 def kinematics_of(world, home_ned: np.ndarray) -> Kinematics:
@@ -85,7 +73,7 @@ def serve(
 
     link = parse_link_url(mavlink_url, "--mavlink")
     gcs = parse_link_url(gcs_url, "--gcs") if gcs_url else None
-    out = _check_out_dir(out_dir)
+    out = check_out_dir(out_dir) if out_dir is not None else None
     say = progress or (lambda s: print(s, file=sys.stderr, flush=True))
 
     if world_factory is None:
@@ -108,11 +96,7 @@ def serve(
     rng = np.random.default_rng(scenario.seed)
     tmp = None
     if out is not None:  # every input checked: now a hidden temp dir next to the output
-        out.parent.mkdir(parents=True, exist_ok=True)
-        tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=out.parent))
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o777 & ~umask)  # mkdtemp makes it 0700; the output is an ordinary directory
+        tmp = make_staging_dir(out)
     rows: list[list] = []
     say(
         f"tagland sim: serving a PX4 vehicle on {link}" + (f", GCS on {gcs}" if gcs else "")
@@ -169,7 +153,7 @@ def serve(
         verdict = verdict or Verdict("interrupted", "stopped by Ctrl-C / SIGTERM")
     except BaseException:
         if tmp is not None:  # a failure of ours: leave nothing half-written
-            shutil.rmtree(tmp, ignore_errors=True)
+            discard(tmp)
         raise
     finally:
         if old_term is not None:
@@ -231,9 +215,7 @@ def _write(tmp: Path, summary: dict, rows: list, out: Path) -> None:
         w.writerow(COLUMNS)
         w.writerows(rows)
     (tmp / "summary.json").write_text(json.dumps(summary, indent=2, default=str) + "\n")
-    if out.exists():
-        out.rmdir()  # checked empty before the run
-    os.replace(tmp, out)
+    publish(tmp, out)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -26,8 +26,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
-import shutil
 import time
 from pathlib import Path
 from typing import Callable
@@ -35,7 +33,7 @@ from typing import Callable
 import numpy as np
 
 from tagland import __version__
-from tagland.errors import UserError
+from tagland.output_dir import check_out_dir, discard, make_staging_dir, publish
 from tagland.sim.gimbal_camera import FRAME_RATE_HZ
 from tagland.sim.outcome import Judge
 from tagland.sim.telemetry import Telemetry
@@ -48,37 +46,9 @@ JUDGE_EVERY = 5  # physics steps between outcome checks while nothing touches
 
 
 def _make_detector(board):
-    try:
-        from tagland.vision.tracking import TrackingDetector
-    except ImportError:  # the tracking detector has not landed: full-frame detection each time
-        from tagland.vision.detector import TagDetector
+    from tagland.vision.tracking import TrackingDetector
 
-        full = TagDetector(board, decimate=1.0, refine_edges=False)
-        return lambda gray, t: full.detect(gray)
-    trk = TrackingDetector(board)
-    return trk.detect
-
-
-def check_out_dir(out_dir: Path) -> None:
-    """Fail before anything runs if `out_dir` cannot be created (UserError naming it).
-
-    Probes the nearest existing ancestor by creating (and removing) a temporary directory in it,
-    which also catches what permission bits do not show (root on a read-only or virtual file system).
-    """
-    import tempfile
-
-    out_dir = Path(out_dir)
-    if out_dir.exists() and (not out_dir.is_dir() or any(out_dir.iterdir())):
-        raise UserError(f"--out {out_dir}: exists and is not an empty directory")
-    probe = out_dir.parent
-    while not probe.exists():
-        probe = probe.parent
-    if not probe.is_dir():
-        raise UserError(f"--out {out_dir}: {probe} is not a directory")
-    try:
-        os.rmdir(tempfile.mkdtemp(prefix=".tagland-probe-", dir=probe))
-    except OSError as exc:
-        raise UserError(f"--out {out_dir}: cannot write in {probe} ({exc.strerror or exc.__class__.__name__})") from None
+    return TrackingDetector(board).detect
 
 
 class _Frames:
@@ -125,16 +95,7 @@ def simulate(scenario, out_dir: Path | None = None, *, video: bool = True,
     sc = scenario
     pcfg = pilot_config(sc.controller, sc.profile, {"mission": {"takeoff_altitude_m": sc.start_altitude}}, "scenario")
     out_dir = Path(out_dir) if out_dir is not None else None
-    tmp = None
-    if out_dir is not None:
-        check_out_dir(out_dir)
-        try:
-            out_dir.parent.mkdir(parents=True, exist_ok=True)
-            tmp = out_dir.parent / f".{out_dir.name}.partial-{os.getpid()}"
-            shutil.rmtree(tmp, ignore_errors=True)
-            tmp.mkdir()
-        except OSError as exc:
-            raise UserError(f"--out {out_dir}: cannot create it ({exc.strerror or exc.__class__.__name__})") from None
+    tmp = make_staging_dir(check_out_dir(out_dir)) if out_dir is not None else None
     try:
         summary, telem = _fly(sc, pcfg, Pilot, apply_setpoint, build_observation, tmp if video else None,
                                              progress)
@@ -148,14 +109,11 @@ def simulate(scenario, out_dir: Path | None = None, *, video: bool = True,
             write_figures(telem, tmp, summary)
             summary["files"] = sorted(p.name for p in tmp.iterdir()) + ["summary.json"]
             (tmp / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
-            if out_dir.exists():
-                out_dir.rmdir()  # checked empty before the run
-            tmp.rename(out_dir)
+            publish(tmp, out_dir)
             tmp = None
         return summary
     finally:
-        if tmp is not None:
-            shutil.rmtree(tmp, ignore_errors=True)
+        discard(tmp)
 
 
 def _fly(sc, pcfg, Pilot, apply_setpoint, build_observation, video_dir: Path | None, progress):

@@ -18,8 +18,6 @@ from __future__ import annotations
 
 import asyncio
 import json
-import os
-import shutil
 import sys
 import time
 from collections.abc import Callable
@@ -27,21 +25,8 @@ from pathlib import Path
 
 from tagland.config.fly import FlyConfig
 from tagland.errors import UserError
+from tagland.output_dir import check_out_dir, make_staging_dir, publish
 from tagland.vehicles.mavsdk_link import FlyError, check_connect_url
-
-
-def _check_out(out: str | None) -> Path | None:
-    if out is None:
-        return None
-    p = Path(out)
-    if p.exists() and (not p.is_dir() or any(p.iterdir())):
-        raise UserError(f"--out {p}: exists and is not an empty directory")
-    probe = p.parent
-    while not probe.exists():
-        probe = probe.parent
-    if not os.access(probe, os.W_OK | os.X_OK):
-        raise UserError(f"--out {p}: cannot write in {probe}")
-    return p
 
 
 def _vision_setup(cfg: FlyConfig):
@@ -91,7 +76,7 @@ async def fly_async(cfg: FlyConfig, pilot_factory=None, say=None) -> dict:
 
     say = say or (lambda s: print(s, file=sys.stderr, flush=True))
     check_connect_url(cfg.connect)
-    out = _check_out(cfg.out)
+    out = check_out_dir(cfg.out) if cfg.out is not None else None
     camera, board = _vision_setup(cfg)
     quiet_mavsdk_logs(lambda level, text: None)
     source = CameraSource.open(cfg.camera, timeout_s=cfg.camera_timeout_s)
@@ -103,10 +88,7 @@ async def fly_async(cfg: FlyConfig, pilot_factory=None, say=None) -> dict:
         link = await MavsdkLink.connect(cfg.connect, timeout_s=cfg.connect_timeout_s)
         say(f"tagland fly: autopilot on {cfg.connect}, camera {cfg.camera} ({camera.size[0]}x{camera.size[1]})")
         if out is not None:
-            out.parent.mkdir(parents=True, exist_ok=True)
-            tmp = out.parent / f".{out.name}.partial-{os.getpid()}"
-            shutil.rmtree(tmp, ignore_errors=True)
-            tmp.mkdir()
+            tmp = make_staging_dir(out)
         if cfg.landing_target_only:
             from tagland.vehicles.landing_target_loop import run_landing_target
 
@@ -129,9 +111,7 @@ async def fly_async(cfg: FlyConfig, pilot_factory=None, say=None) -> dict:
             write_fly_figures(tmp / "telemetry.csv", tmp)
         if tmp is not None:
             (tmp / "summary.json").write_text(json.dumps(summary, indent=2, default=str) + "\n")
-            if out.exists():
-                out.rmdir()
-            tmp.rename(out)
+            publish(tmp, out)
             tmp = None
         if summary.get("error") and summary["outcome"] != "interrupted":
             raise FlyError(summary["reason"])
@@ -146,11 +126,10 @@ async def fly_async(cfg: FlyConfig, pilot_factory=None, say=None) -> dict:
 
 def _salvage(tmp: Path, out: Path) -> None:
     try:
-        if out.exists():
-            out.rmdir()
-        tmp.rename(out)
+        publish(tmp, out)
     except OSError:
         pass
+
 
 
 def elapsed(t0: float) -> float:
