@@ -11,7 +11,9 @@ Rerunning the same command with the same --out resumes (finished trials are skip
 
 from __future__ import annotations
 
+import signal
 import sys
+import threading
 import time
 from pathlib import Path
 from typing import Any, Optional
@@ -72,6 +74,9 @@ def batch(
     all_trials = plan.trials()
     t0 = time.monotonic()
     with execution.open_pool(cfg.workers, cfg.scheduler, cfg.connect_timeout) as pool, store.TrialStore(out, plan) as st:
+        if st.code_changed:
+            print(f"tagland: warning: {out}: the tagland source changed since this batch began; "
+                  "new trials may not be comparable with the ones already there", file=sys.stderr)
         todo = [t for t in all_trials if t.trial_id not in st.done]
         done_before = len(all_trials) - len(todo)
         counts = {"ok": 0, "n": 0}
@@ -88,6 +93,9 @@ def batch(
                 counts["ok"] += row["outcome"] == metrics.SUCCESS
                 bar.advance()
 
+        main_thread = threading.current_thread() is threading.main_thread()
+        # `kill` stops like Ctrl-C (cluster schedulers send TERM); signals can only be set from the main thread
+        previous = signal.signal(signal.SIGTERM, _terminate) if main_thread else None
         try:
             with bar:
                 stats = execution.run_trials(todo, trial_fn, pool, on_result,
@@ -97,6 +105,9 @@ def batch(
             print(f"tagland: interrupted: {out / store.TRIALS_CSV} holds {held}/{len(all_trials)} trials; "
                   "rerun the same command to resume", file=sys.stderr)
             raise typer.Exit(130)
+        finally:
+            if main_thread:
+                signal.signal(signal.SIGTERM, previous)
         elapsed = time.monotonic() - t0
         executor = cfg.scheduler or f"local x{pool.slots}"  # (ask the cluster while it is still connected)
 
@@ -119,6 +130,10 @@ def batch(
               f"{'...' if len(stats.lost) > 5 else ''}); rerun the same command to retry them", file=sys.stderr)
         return 1
     return 0
+
+
+def _terminate(signum, frame) -> None:
+    raise KeyboardInterrupt
 
 
 def _headline(out: Path, doc: dict[str, Any], elapsed: float, ran: int) -> str:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import csv
 import fcntl
+import hashlib
 import io
 import json
 import math
@@ -38,6 +39,17 @@ RESULT_COLUMNS = [
     "real_time_factor",
 ]
 ERROR_OUTCOME = "error"  # the trial function raised: a bug, recorded (and counted a failure), not retried
+
+
+def code_digest() -> str:
+    """Digest of tagland's own source: a resumed batch warns when the code changed under it."""
+    import tagland
+
+    root = Path(tagland.__file__).resolve().parent
+    h = hashlib.sha256()
+    for path in sorted(root.rglob("*.py")):
+        h.update(str(path.relative_to(root)).encode() + b"\0" + path.read_bytes() + b"\0")
+    return h.hexdigest()[:16]
 
 
 def columns_for(plan: Plan) -> list[str]:
@@ -111,6 +123,7 @@ class TrialStore:
         self.plan = plan
         self.columns = columns_for(plan)
         self.done: set[str] = set()
+        self.code_changed = False  # resumed with a different tagland source than the batch began with
         self._file: io.TextIOWrapper | None = None
         self._lock: io.TextIOWrapper | None = None
 
@@ -175,10 +188,11 @@ class TrialStore:
                     f"{self.out}: holds a different batch (scenario, --vary, --compare or --seed differ); "
                     "use a new --out, or the same flags to resume"
                 )
+            self.code_changed = theirs.get("code") != code_digest()
             return
         if (self.out / TRIALS_CSV).exists():
             raise UserError(f"{self.out}: has {TRIALS_CSV} but no {BATCH_JSON}; not a tagland batch directory")
-        doc = {**mine, "definition": self.plan.definition(), "tagland_version": __version__}
+        doc = {**mine, "definition": self.plan.definition(), "tagland_version": __version__, "code": code_digest()}
         tmp = path.with_suffix(".json.tmp")
         tmp.write_text(json.dumps(_jsonable(doc), indent=2, sort_keys=True) + "\n", encoding="utf-8")
         tmp.replace(path)

@@ -164,7 +164,7 @@ def _run_and_kill(out, trials, sig, wait_rows):
     return proc.returncode, err, cmd
 
 
-@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGINT])
+@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGINT, signal.SIGTERM])
 def test_kill_and_resume_loses_nothing_and_duplicates_nothing(tmp_path, sig):
     out = tmp_path / "k"
     trials = 24  # 48 trials of 100 ms on 2 workers, 2 per task: ~2.5 s in all, rows arriving steadily
@@ -172,7 +172,7 @@ def test_kill_and_resume_loses_nothing_and_duplicates_nothing(tmp_path, sig):
     before = (out / "trials.csv").read_text()
     n_before = len(_ids(out))
     assert 8 <= n_before < 2 * trials, "the kill came too late to test anything"
-    if sig == signal.SIGINT:
+    if sig != signal.SIGKILL:  # Ctrl-C or kill: one line, the count on disk, how to resume
         assert rc == 130 and err.strip().count("\n") == 0 and "rerun the same command to resume" in err, err
         assert f"holds {n_before}/{2 * trials} trials" in err
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
@@ -223,3 +223,16 @@ def test_progress_bar_shows_success_so_far_and_eta(tmp_path, fake, capsys):
     assert "6/6" in err and "ETA" in err
     ok = sum(1 for r in csv.DictReader(open(tmp_path / "p" / "trials.csv")) if r["outcome"] == "landed")
     assert f"success {100 * ok / 6:.1f}% ({ok}/6)" in err
+
+
+def test_resuming_after_the_code_changed_warns(tmp_path, fake, capsys):
+    out = tmp_path / "c"
+    assert main(["batch", "--out", str(out), "--trials", "2", "--no-progress"]) == 0
+    assert "warning" not in capsys.readouterr().err
+    assert main(["batch", "--out", str(out), "--trials", "3", "--no-progress"]) == 0
+    assert "warning" not in capsys.readouterr().err
+    doc = json.loads((out / "batch.json").read_text())
+    (out / "batch.json").write_text(json.dumps({**doc, "code": "0000"}))
+    assert main(["batch", "--out", str(out), "--trials", "4", "--no-progress"]) == 0
+    assert "the tagland source changed since this batch began" in capsys.readouterr().err
+    assert len(_ids(out)) == 4
