@@ -176,6 +176,11 @@ class MissionConfig(StrictModel):
         description="FINAL: tilt commands clamped to this (the gear, not the body, should meet the deck). "
         "None = grid.max_tilt_deg.",
     )
+    final_level_below_m: float | None = Field(
+        None, gt=0.0, le=5.0,
+        description="FINAL: apply final_max_tilt_deg only once the dead-reckoned height above the tag is below "
+        "this (level just before contact, keep pace with the deck until then). None = the whole final approach.",
+    )
     touchdown_height_m: float = Field(
         0.5, gt=0.0, le=5.0,
         description="FINAL (track to touchdown): contact is believed only below this height above the tag, dead-"
@@ -186,6 +191,13 @@ class MissionConfig(StrictModel):
         0.3, gt=0.0, lt=1.0, description="Contact: descending slower than this fraction of the commanded rate..."
     )
     touchdown_confirm_s: float = Field(0.2, ge=0.0, le=5.0, description="...for this long, s. Then thrust is cut.")
+    touchdown_yaw: Literal["hold", "follow"] = Field(
+        "hold", description="TOUCHDOWN (on the deck, thrust cut): 'hold' the tracking yaw, or 'follow' the measured "
+        "yaw, so the autopilot does not twist the skids against a deck that turns under them (a rover on a circle "
+        "turns at speed/radius; above the land detector's 1.5 m/s the vehicle rides the deck armed)."
+    )
+    touchdown_yaw_lead_s: float = Field(0.2, ge=0.0, le=2.0, description="touchdown_yaw 'follow': the measured "
+                                        "yaw advanced by its measured rate over this, s.")
     lost_brake_deg_per_m_s: float = Field(
         0.0, ge=0.0, le=30.0, description="Tilt against horizontal velocity while LOST/climbing (0 = level)."
     )
@@ -199,6 +211,63 @@ class SafetyConfig(StrictModel):
     accept_tag_ids: tuple[int, ...] | None = Field(None, description="Only these tag ids (None = all the vision gives).")
 
 
+class PursuitConfig(StrictModel):
+    """Deviation (the 'pursuit' preset): follow the deck by its velocity (tagland.control.pursuit).
+
+    Off by default: then the matrix law flies, as in the 'paper' and 'tagland' presets. On: the tilt comes
+    from a_cmd = k_hat v_deck + b_hat + a_deck + Kp(h) e + Kd v_rel + I (accelerations, m/s^2), and the
+    descent rate is gated on being centred.
+    """
+
+    enabled: bool = Field(False, description="Fly the pursuit law instead of the cell command.")
+    kp_far_per_s2: float = Field(0.8, ge=0.0, le=20.0, description="Kp at and above far_height_m, m/s^2 per m.")
+    kp_near_per_s2: float = Field(1.5, ge=0.0, le=20.0, description="Kp at and below near_height_m, m/s^2 per m.")
+    far_height_m: float = Field(4.0, gt=0.0, le=100.0, description="Kp schedule: far end, m above the tag.")
+    near_height_m: float = Field(1.5, gt=0.0, le=100.0, description="Kp schedule: near end, m above the tag.")
+    p_max_m_s2: float = Field(4.0, ge=0.0, le=30.0, description="Clamp of the proportional term, m/s^2.")
+    offset_max_m: float = Field(10.0, gt=0.0, le=100.0, description="Offsets beyond this count as this, m.")
+    kd_per_s: float = Field(1.0, ge=0.0, le=20.0, description="Damping on the relative velocity beyond the "
+                            "vehicle's own drag, m/s^2 per m/s.")
+    ki_per_s3: float = Field(0.3, ge=0.0, le=20.0, description="Integral of the offset (world NED), m/s^2 per m s.")
+    integral_frame: Literal["ned", "path"] = Field(
+        "ned", description="Frame of the integral: 'ned' (a steady push, e.g. wind) or 'path' (along/across the "
+        "deck's velocity: a lag that turns with a deck on a circle; world NED while the deck is slow)."
+    )
+    integral_max_m_s2: float = Field(2.0, ge=0.0, le=30.0, description="Clamp of the integral term, m/s^2.")
+    deck_filter_s: float = Field(0.3, ge=0.0, le=10.0, description="Low-pass of the deck velocity estimate, s.")
+    deck_accel_filter_s: float = Field(0.6, ge=0.0, le=10.0, description="Low-pass of the deck's turn rate, s "
+                                       "(its acceleration is turn rate x velocity: the centripetal one on a circle).")
+    turn_min_speed_m_s: float = Field(0.5, ge=0.0, le=10.0, description="Turn rate measured above this deck speed.")
+    turn_rate_max_rad_s: float = Field(2.0, ge=0.0, le=10.0, description="Clamp of the deck's turn rate, rad/s.")
+    lead_s: float = Field(0.0, ge=0.0, le=3.0, description="Feed-forward of the deck's velocity turned this far "
+                          "ahead (its filter's lag plus the vehicle's response), s.")
+    deck_accel_max_m_s2: float = Field(6.0, ge=0.0, le=30.0, description="Clamp of the deck acceleration, m/s^2.")
+    accel_feedforward: float = Field(1.0, ge=0.0, le=2.0, description="Weight of the deck acceleration feed-forward.")
+    drag_prior_per_s: float = Field(1.0, ge=0.0, le=10.0, description="Drag coefficient k before any fit, 1/s "
+                                    "(the vehicle's, not the simulator's: the fit replaces it in flight).")
+    drag_estimate: bool = Field(True, description="Fit k and the wind's push online (recursive least squares).")
+    wind_feedforward: bool = Field(True, description="Feed the fitted wind push forward.")
+    drag_min_per_s: float = Field(0.1, ge=0.0, le=10.0, description="Lower bound of the fitted k, 1/s.")
+    drag_max_per_s: float = Field(3.0, gt=0.0, le=20.0, description="Upper bound of the fitted k, 1/s.")
+    drag_prior_var: float = Field(0.25, gt=0.0, le=100.0, description="RLS prior variance (and cap) of k.")
+    wind_prior_var: float = Field(4.0, gt=0.0, le=1000.0, description="RLS prior variance (and cap) of b.")
+    wind_max_m_s2: float = Field(6.0, ge=0.0, le=30.0, description="Bound of the fitted wind push, m/s^2.")
+    drag_memory_s: float = Field(20.0, gt=0.0, le=1000.0, description="RLS forgetting time constant, s.")
+    drag_min_speed_m_s: float = Field(0.3, ge=0.0, le=10.0, description="Fit only above this ground speed, m/s.")
+    drag_accel_filter_s: float = Field(0.3, ge=0.0, le=10.0, description="Low-pass of the vehicle acceleration, s.")
+    gate_radius_m: float = Field(0.0, ge=0.0, le=50.0, description="Descent gate: full rate within r = this + "
+                                 "gate_radius_per_m x height of the deck centre, none beyond 2 r (0 = no gate).")
+    gate_radius_per_m: float = Field(0.1, ge=0.0, le=5.0, description="Gate radius growth per m of height.")
+
+    @model_validator(mode="after")
+    def _ordered(self) -> "PursuitConfig":
+        if self.drag_min_per_s > self.drag_max_per_s:
+            raise ValueError(f"drag_min_per_s ({self.drag_min_per_s}) must not exceed drag_max_per_s")
+        if not self.drag_min_per_s <= self.drag_prior_per_s <= self.drag_max_per_s:
+            raise ValueError(f"drag_prior_per_s ({self.drag_prior_per_s}) must lie in [drag_min_per_s, drag_max_per_s]")
+        return self
+
+
 class PilotConfig(StrictModel):
     name: str = Field("custom", description="Preset this came from.")
     grid: GridLawConfig = GridLawConfig()
@@ -206,6 +275,7 @@ class PilotConfig(StrictModel):
     thrust: ThrustConfig = ThrustConfig()
     mission: MissionConfig = MissionConfig()
     safety: SafetyConfig = SafetyConfig()
+    pursuit: PursuitConfig = PursuitConfig()
 
 
 PRESETS: dict[str, PilotConfig] = {
@@ -220,6 +290,25 @@ PRESETS: dict[str, PilotConfig] = {
         descent=DescentConfig(
             law="range", slow_rate_m_s=0.4, fast_rate_m_s=1.0, range_source="size", final_action="track"
         ),
+    ),
+    # pursuit: the deck followed by its velocity (drag and wind fitted online, the deck's acceleration fed
+    # forward, PD + integral on the offset), descent gated on being centred, tilt limited in the final
+    # approach so the gear, not the body, meets the deck. 40 deg: a 4-5 m/s deck needs 28-33 deg against
+    # the rotor drag alone (the autopilot allows 45). README "A faster controller" has the measurements.
+    "pursuit": PilotConfig(
+        name="pursuit",
+        grid=GridLawConfig(aim="board", yaw="hold", max_tilt_deg=40.0),
+        descent=DescentConfig(
+            law="range", slow_rate_m_s=0.6, fast_rate_m_s=1.0, range_source="size", final_action="track"
+        ),
+        # touchdown yaw lead 0.4 s ~ 1 / MC_YAW_P (2.8 /s, PX4 and the simulator) + half the pilot period: the
+        # yaw error whose rate setpoint equals the deck's turn rate, so the rate integrator does not wind up
+        # no final tilt limit: levelling before contact (15 deg, or 25 deg below 0.35-0.5 m) cost the vehicle the
+        # deck's speed and it slid off after contact (3 m/s: 0-1/3 landed vs 3/3 without)
+        mission=MissionConfig(final_loss_command="hold", touchdown_yaw="follow", touchdown_yaw_lead_s=0.4),
+        # no offset integral: the fitted wind push holds the wind, and on a circle an integral lags the turn
+        pursuit=PursuitConfig(enabled=True, kp_far_per_s2=1.2, kp_near_per_s2=2.5, kd_per_s=2.0, ki_per_s3=0.0,
+                              lead_s=0.5, gate_radius_m=0.3),
     ),
 }
 

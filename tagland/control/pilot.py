@@ -19,6 +19,8 @@ from tagland.control import descent_law, safety
 from tagland.control.estimators import DeckContact, OffsetIntegral, RelativeVelocity
 from tagland.control.matrix_law import command_for_cell
 from tagland.control.mission import Facts, Mission, State
+from tagland.control.pursuit import PursuitLaw
+from tagland.control.touchdown import YawFollower
 from tagland.control.target import Target, target_of
 from tagland.control.thrust import VerticalSpeedController
 from tagland.types import (
@@ -41,6 +43,8 @@ class Pilot:
         self.vertical = VerticalSpeedController(config.thrust)
         self.motion = RelativeVelocity(config.grid.damping_filter_s)
         self.integral = OffsetIntegral(config.grid.integral_deg_per_m_s, config.grid.integral_max_deg)
+        self.pursuit = PursuitLaw(config.pursuit)  # used only when config.pursuit.enabled
+        self.yaw_follow = YawFollower(config.mission.touchdown_yaw_lead_s)
         m = config.mission
         self.contact = DeckContact(m.touchdown_height_m, m.touchdown_speed_fraction, m.touchdown_confirm_s)
         self.reset()
@@ -51,6 +55,12 @@ class Pilot:
         self.motion.reset()
         self.contact.reset()
         self.integral.reset()
+        self.pursuit.reset()
+        self.yaw_follow.reset()
+        self._veh = safety.clean_vehicle(None)
+        self._gate = 1.0  # pursuit: fraction of the descent rate allowed (1 = not gated)
+        self._pursuit_capture: float | None = None  # capture time of the frame the pursuit command is from
+        self._pursuit_cmd = (0.0, 0.0)
         self._t: float | None = None
         self._last_capture: float | None = None  # capture time of the last frame used
         self._target: Target | None = None  # from the last frame that had a usable target
@@ -76,6 +86,9 @@ class Pilot:
     def step(self, obs: Observation, t: float) -> Setpoint:
         t = self._clock(t)
         veh = safety.clean_vehicle(getattr(obs, "vehicle", None))
+        self._veh = veh
+        if self.config.pursuit.enabled:
+            self.pursuit.observe_vehicle(t, veh.vn, veh.ve, veh.roll, veh.pitch, veh.yaw)
         self._take_frame(obs, t)
         before = self.mission.state
         self._maybe_update_law(t, force=False, tracking=before in (State.TRACK, State.FINAL))
@@ -160,7 +173,25 @@ class Pilot:
                 self.integral.pause()
             ir, ip = self.integral.contribution
             self._cmd = (pitch + ip, roll + ir)
+            if self.config.pursuit.enabled and tgt.metres_per_px is not None:
+                if self._target_capture != self._pursuit_capture:  # a new frame; else hold the command
+                    self._pursuit_capture = self._target_capture
+                    self._pursuit_cmd = self._pursue(t, tgt, tracking and fresh)
+                self._cmd = self._pursuit_cmd
         self._decision = descent_law.decide(self.config.descent, float(tgt.detection.pixel_width), tgt.height_m)
+
+    def _pursue(self, t: float, tgt: Target, integrate: bool) -> tuple[float, float]:
+        """The pursuit law's (pitch_deg, roll_deg); also sets the descent gate."""
+        w, h = self._size
+        mpp = tgt.metres_per_px
+        # camera x right = body right, camera y down = body backward
+        e_fr = (-(tgt.aim_px[1] - (h - 1) / 2.0) * mpp, (tgt.aim_px[0] - (w - 1) / 2.0) * mpp)
+        vel = self.motion.velocity
+        v_fr = (-vel[1], vel[0]) if vel is not None else None
+        veh = self._veh
+        self._gate = self.pursuit.descent_gate(e_fr, tgt.height_m)
+        return self.pursuit.command(t, e_fr, v_fr, tgt.height_m, veh.vn, veh.ve, veh.yaw,
+                                    self.config.grid.max_tilt_deg, integrate)
 
     def _enter(self, state: State, before: State, veh, t: float) -> None:
         if state is State.TRACK:
@@ -168,6 +199,7 @@ class Pilot:
                 self._yaw_ref = veh.yaw
             if before is State.SEARCH:
                 self.integral.reset()  # a new acquisition
+                self.pursuit.restart()
             self._maybe_update_law(t, force=True, tracking=True)
         if state is State.SEARCH:
             self._climbing = before is State.LOST
@@ -211,17 +243,24 @@ class Pilot:
             return HoldSetpoint()
         if state is State.TRACK:
             rate = self._decision.rate_m_s if self._decision is not None else c.descent.slow_rate_m_s
+            if c.pursuit.enabled:
+                rate *= self._gate  # descend only when centred, otherwise hold the height
             return self._attitude(*self._cmd, rate, veh, t)
         if state is State.FINAL:
             fresh = age is not None and age <= c.mission.track_hold_s
             hold = fresh or c.mission.final_loss_command == "hold"
             cmd = self._cmd if hold else (0.0, 0.0)  # brief loss: level (or held), keep descending
             lim = c.mission.final_max_tilt_deg
+            below = c.mission.final_level_below_m
+            if below is not None and (self.contact.height_m is None or self.contact.height_m > below):
+                lim = None  # not yet: keep pace with the deck, level only just before contact
             if lim is not None:
                 cmd = (min(max(cmd[0], -lim), lim), min(max(cmd[1], -lim), lim))
             return self._attitude(*cmd, c.descent.fast_rate_m_s, veh, t)
         if state is State.TOUCHDOWN:  # on the deck: level, minimum thrust, let the land detector work
-            return AttitudeSetpoint(roll=0.0, pitch=0.0, yaw=self._yaw(veh), thrust=c.thrust.min_thrust)
+            follow = c.mission.touchdown_yaw == "follow" and veh.yaw is not None
+            yaw = self.yaw_follow.setpoint(t, veh.yaw) if follow else self._yaw(veh)
+            return AttitudeSetpoint(roll=0.0, pitch=0.0, yaw=yaw, thrust=c.thrust.min_thrust)
         if state is State.LOST:
             return self._attitude(*self._brake(veh), 0.0, veh, t)
         if state is State.LAND:

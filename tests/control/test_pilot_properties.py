@@ -59,7 +59,10 @@ steps = st.tuples(
     st.none() | poses,
 )
 configs = st.sampled_from([
-    PRESETS["paper"], PRESETS["tagland"], pilot_config("paper", "table"),
+    PRESETS["paper"], PRESETS["tagland"], pilot_config("paper", "table"), PRESETS["pursuit"],
+    pilot_config("pursuit", None, {"pursuit": {"ki_per_s3": 5.0, "drag_memory_s": 1.0, "lead_s": 2.0,
+                                               "deck_filter_s": 0.0, "deck_accel_filter_s": 0.0},
+                                   "descent": {"range_source": "auto"}, "mission": {"final_max_tilt_deg": None}}),
     pilot_config("tagland", "table", {"grid": {"size": 6, "center_rule": "between", "max_tilt_deg": 12.0},
                                       "descent": {"range_source": "auto"},
                                       "mission": {"lost_brake_deg_per_m_s": 5.0, "lost_grace_s": 0.0,
@@ -106,7 +109,7 @@ def test_any_observation_sequence_gives_bounded_setpoints_and_legal_transitions(
 
 @settings(max_examples=100, deadline=None)
 @given(st.lists(st.tuples(st.floats(0.0, 0.2), st.floats(0.3, 9.0), pixel, pixel, st.booleans()),
-                min_size=1, max_size=80), st.sampled_from(["paper", "tagland"]))
+                min_size=1, max_size=80), st.sampled_from(["paper", "tagland", "pursuit"]))
 def test_plausible_descents_are_deterministic(seq, preset):
     """Same inputs, same outputs: the pilot has no hidden clock or randomness."""
     runs = []
