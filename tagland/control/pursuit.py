@@ -34,6 +34,8 @@ from tagland.config.pilot import PursuitConfig
 
 G = 9.81
 _MAX_DT = 0.5  # longer gaps restart the derivatives and do not integrate
+_MAX_SPEED = 50.0  # m/s
+_MAX_ACCEL = 100.0  # m/s^2
 
 
 def _finite(*xs) -> bool:
@@ -85,12 +87,13 @@ class DragFit:
 
     def update(self, t: float, vn: float, ve: float, roll: float, pitch: float, yaw: float) -> None:
         c = self.cfg
+        vn, ve = _clamp(vn, _MAX_SPEED), _clamp(ve, _MAX_SPEED)  # an estimate beyond this is not a multirotor's
         last, self._last = self._last, (t, vn, ve)
         if last is None or not (1e-3 < t - last[0] <= _MAX_DT):
             self._acc = None
             return
         dt = t - last[0]
-        raw = ((vn - last[1]) / dt, (ve - last[2]) / dt)
+        raw = (_clamp((vn - last[1]) / dt, _MAX_ACCEL), _clamp((ve - last[2]) / dt, _MAX_ACCEL))
         a = dt / (c.drag_accel_filter_s + dt)
         self._acc = raw if self._acc is None else tuple(p + a * (r - p) for p, r in zip(self._acc, raw))
         if not c.drag_estimate or math.hypot(vn, ve) < c.drag_min_speed_m_s:

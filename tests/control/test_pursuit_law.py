@@ -217,3 +217,10 @@ def test_pilot_with_the_preset_holds_height_off_centre_and_leans_towards_the_dec
         t = 0.1 * n
         p.step(obs(t, tag(6.0), vehicle=_flying()), t)
     assert p.status.descent_rate_m_s == PRESETS["pursuit"].descent.slow_rate_m_s  # centred: come down
+
+
+def test_absurd_vehicle_states_leave_the_drag_fit_finite():
+    fit = DragFit(PursuitConfig(enabled=True))
+    for n, v in enumerate([1e308, -1e308, 3.0, 1e-300, 5e3]):
+        fit.update(0.1 * n, v, -v, 1e308, -1e308, 1e308)
+        assert all(math.isfinite(x) for x in (fit.k, *fit.b, *(fit._acc or ())))
