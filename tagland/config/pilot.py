@@ -1,6 +1,6 @@
 """The pilot's configuration: the matrix law, the descent law, thrust, the mission, safety.
 
-Two presets (`PRESETS`):
+Three presets (`PRESETS`):
 
 - ``paper``: the law exactly as printed (section 3, eq. 9-11, Figure 8): aim at the tracked tag's
   centre, linear +-30 deg cell commands, eq. 11's pixel-width thresholds (77 px -> 0.125/0.833 m/s),
@@ -12,6 +12,9 @@ Two presets (`PRESETS`):
   reference tag and the default camera (fx 205.46 px), so it is not fooled when the small tag
   replaces the large one; the results section's rates; track to touchdown instead of LAND (LAND
   holds the position where it was sent while the deck keeps going), cutting thrust on contact.
+- ``pursuit``: the same mission with the pursuit law (`PursuitConfig`, tagland.control.pursuit) in place
+  of the cell command: the deck's velocity and turn fed forward with an online drag and wind fit, a
+  height-scheduled PD, descent gated on being centred, the yaw turning with the deck once on it.
 
 Frames: angles are body FRD in world NED (positive pitch = nose up), rates are downward m/s.
 """
@@ -306,9 +309,10 @@ PRESETS: dict[str, PilotConfig] = {
         # no final tilt limit: levelling before contact (15 deg, or 25 deg below 0.35-0.5 m) cost the vehicle the
         # deck's speed and it slid off after contact (3 m/s: 0-1/3 landed vs 3/3 without)
         mission=MissionConfig(final_loss_command="hold", touchdown_yaw="follow", touchdown_yaw_lead_s=0.4),
-        # no offset integral: the fitted wind push holds the wind, and on a circle an integral lags the turn
+        # no offset integral: the fitted wind push holds the wind, and on a circle an integral lags the turn;
+        # descent gate 0.15 m + 0.1 m per m: 0.3 m let it touch down near the board's side edge in wind
         pursuit=PursuitConfig(enabled=True, kp_far_per_s2=1.2, kp_near_per_s2=2.5, kd_per_s=2.0, ki_per_s3=0.0,
-                              lead_s=0.5, gate_radius_m=0.3),
+                              lead_s=0.5, gate_radius_m=0.15),
     ),
 }
 

@@ -5,7 +5,9 @@ mission decide its state (mission), then build that state's setpoint:
 
 - track / final: the matrix law's pitch/roll for the aim point's cell (+ damping), recomputed every
   `grid.update_period_s` and held in between (the caller steps at 10 Hz or faster); yaw held;
-  thrust from the descent law's rate through the vertical-speed loop (thrust);
+  thrust from the descent law's rate through the vertical-speed loop (thrust); with
+  `pursuit.enabled` the pitch/roll come from the pursuit law instead (pursuit) and the rate is gated
+  on being centred;
 - lost: level (or braking), hold altitude; search after a loss: climb back level, then HOLD.
 Time `t` is the caller's (simulated or wall) seconds; it never runs backwards inside the pilot.
 """
