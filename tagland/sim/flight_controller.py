@@ -48,43 +48,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from tagland.frames import R_to_euler, cross, euler_to_R
 from tagland.sim.hexacopter import HexacopterParams
+from tagland.sim.px4_params import FlightControllerParams
 from tagland.types import FlightMode, VehicleState
 
 POSITION_HZ = 100.0
 ESTIMATE_ERROR_PERIOD_S = 0.02
-
-
-@dataclass(frozen=True)
-class FlightControllerParams:
-    xy_p: float = 0.95
-    z_p: float = 1.0
-    xy_vel_p: float = 1.8
-    xy_vel_i: float = 0.4
-    z_vel_p: float = 4.0
-    z_vel_i: float = 2.0
-    xy_vel_max: float = 5.0  # MPC_XY_CRUISE
-    z_vel_max_up: float = 3.0
-    z_vel_max_dn: float = 1.5
-    tilt_max_deg: float = 45.0
-    takeoff_speed: float = 1.5
-    land_speed: float = 0.7
-    att_p: tuple[float, float, float] = (6.5, 6.5, 2.8)
-    rate_max_deg: tuple[float, float, float] = (220.0, 220.0, 200.0)
-    rate_p: tuple[float, float, float] = (20.0, 20.0, 10.0)  # 1/s
-    rate_i: tuple[float, float, float] = (40.0, 40.0, 20.0)  # 1/s^2 (I/P ~ 2 /s; PX4 MC_*RATE_I/P ~ 1.3)
-    rate_i_lim: float = 30.0  # rad/s^2, ~1 N m (PX4 MC_*R_INT_LIM 0.3 of the torque authority)
-    thr_min: float = 0.12  # MPC_THR_MIN
-    offboard_loss_timeout: float = 1.0  # COM_OF_LOSS_T
-    offboard_loss_action: str = "hold"  # "hold" or "land"
-    disarm_after_land: float = 2.0  # COM_DISARM_LAND
-    land_z_vel_max: float = 0.25  # LNDMC_Z_VEL_MAX
-    land_xy_vel_max: float = 1.5  # LNDMC_XY_VEL_MAX
-    land_rot_max_deg: float = 20.0  # LNDMC_ROT_MAX
-    attitude_bias_std_deg: float = 0.3
-    position_error_std_m: float = 0.05  # EKF position error (Gauss-Markov, see the module docstring)
-    velocity_error_std_m_s: float = 0.05  # EKF velocity error
-    estimate_error_tau_s: float = 2.0
 
 
 @dataclass
@@ -95,30 +65,6 @@ class Kinematics:
     vel: np.ndarray
     R: np.ndarray  # world NED <- body FRD
     omega: np.ndarray  # body rates, FRD, rad/s
-
-
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
-
-
-def euler_to_R(roll: float, pitch: float, yaw: float) -> np.ndarray:
-    """ZYX Euler angles -> rotation world NED <- body FRD."""
-    cr, sr, cp, sp, cy, sy = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch), math.cos(yaw), math.sin(yaw)
-    return np.array(
-        [
-            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-            [-sp, cp * sr, cp * cr],
-        ]
-    )
-
-
-def R_to_euler(R: np.ndarray) -> tuple[float, float, float]:
-    return (
-        math.atan2(R[2, 1], R[2, 2]),
-        -math.asin(max(-1.0, min(1.0, R[2, 0]))),
-        math.atan2(R[1, 0], R[0, 0]),
-    )
 
 
 class FlightController:
@@ -324,9 +270,9 @@ class FlightController:
         # Thrust along body -z: body z points opposite the wanted force.
         z_b = -force / np.linalg.norm(force)
         x_c = np.array([math.cos(self._yaw_sp), math.sin(self._yaw_sp), 0.0])
-        y_b = _cross(z_b, x_c)
+        y_b = cross(z_b, x_c)
         y_b /= np.linalg.norm(y_b)
-        x_b = _cross(y_b, z_b)
+        x_b = cross(y_b, z_b)
         R_sp = np.column_stack([x_b, y_b, z_b])
         collective = self.thrust_of_force(float(np.linalg.norm(force)) * self.p.mass_kg)
         return R_sp, min(1.0, max(c.thr_min, collective))

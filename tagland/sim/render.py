@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from tagland.frames import yaw_matrix
 from tagland.vision.board import Board
 from tagland.vision.camera import CameraModel
 from tagland.vision.tag_images import board_texture
@@ -78,11 +79,6 @@ def _pick(levels: list[tuple[float, np.ndarray]], needed_ppm: float) -> tuple[fl
         if ppm >= needed_ppm:
             best = (ppm, img)
     return best
-
-
-def yaw_matrix(yaw: float) -> np.ndarray:
-    c, s = np.cos(yaw), np.sin(yaw)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
 class PlanarRenderer:

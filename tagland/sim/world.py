@@ -31,7 +31,9 @@ import mujoco
 import numpy as np
 
 from tagland.errors import UserError
-from tagland.sim.flight_controller import FlightController, FlightControllerParams, Kinematics, R_to_euler
+from tagland.frames import R_to_euler
+from tagland.sim.flight_controller import FlightController, Kinematics
+from tagland.sim.px4_params import FlightControllerParams
 from tagland.sim.gimbal_camera import camera_pose
 from tagland.sim.hexacopter import DEFAULT_PARAMS, HexacopterParams
 from tagland.sim.mjcf import DECK_TOP_M, build_mjcf

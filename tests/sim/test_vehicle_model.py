@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from tagland.config.scenario import ScenarioConfig
-from tagland.sim.flight_controller import R_to_euler, euler_to_R
+from tagland.frames import R_to_euler, euler_to_R
 from tagland.sim.gimbal_camera import camera_pose
 from tagland.sim.hexacopter import DEFAULT_PARAMS, SDF_LINKS, SDF_ROTORS
 from tagland.sim.mjcf import DECK_TOP_M
