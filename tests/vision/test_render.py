@@ -106,7 +106,9 @@ def test_property_every_detection_sits_on_its_projected_corners(renderer, camera
     dets = TagDetector(board, decimate=1.0).detect(renderer.render(cam, R, deck))
     for d in dets:
         expected = _project_board_corner(camera, cam, R, deck, d.tag_id, board)
-        tol = 0.5 if d.pixel_width >= 15 else 1.0  # a tag of < 15 px is found to within a pixel
+        # refine_edges (the detector's default) moves a large tag's corners by up to ~0.5 px on rendered
+        # edges (0.05 px without it); a tag of < 15 px is found to within a pixel
+        tol = 0.75 if d.pixel_width >= 15 else 1.0
         assert np.max(np.abs(d.corners - expected)) < tol
     big = _project_board_corner(camera, cam, R, deck, 0, board)
     if np.all((big > 2) & (big < [637, 477])):
