@@ -10,7 +10,7 @@ from tagland.control.pilot import Pilot
 from tagland.types import (AttitudeSetpoint, FlightMode, HoldSetpoint, IdleSetpoint, LandSetpoint, Observation,
                            TakeoffSetpoint, VehicleState)
 
-from ._obs import AIRBORNE, CX, CY, blind, obs, tag
+from ._obs import CX, CY, blind, obs, tag
 
 GROUND = VehicleState()
 

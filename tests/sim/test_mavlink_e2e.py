@@ -202,7 +202,7 @@ def test_ctrl_c_leaves_offboard_into_hold(tmp_path):
             _, err = flyer.communicate(timeout=20)
             t_hold = gcs.wait_mode("hold", 3.0, since=t_int)
         finally:
-            summary = sim.stop()
+            sim.stop()
     rows = (tmp_path / "sim" / "telemetry.csv").read_text().splitlines()
     header = rows[0].split(",")
     last = dict(zip(header, rows[-1].split(",")))

@@ -13,7 +13,7 @@ import time
 
 import pytest
 
-from tagland.config.fly import FlyConfig, WatchdogConfig
+from tagland.config.fly import FlyConfig
 from tagland.types import FlightMode
 from tagland.vehicles.fly import fly, fly_async
 from tagland.vehicles.mavsdk_link import FlyError
