@@ -173,16 +173,9 @@ def _quiet_stderr():
 def _video(src: str, target, want_color: bool, max_frames: int | None, what: str) -> Iterator[tuple]:
     import cv2
 
-    # a file is decoded with FFmpeg's defaults: low-latency capture options meant for live
-    # streams (OPENCV_FFMPEG_CAPTURE_OPTIONS, e.g. set in-process by `fly`) drop frames of files
-    saved_opts = os.environ.pop("OPENCV_FFMPEG_CAPTURE_OPTIONS", None) if what == "video" else None
-    try:
-        with _quiet_stderr():
-            cap = cv2.VideoCapture(target)
-            opened = cap.isOpened()
-    finally:
-        if saved_opts is not None:
-            os.environ["OPENCV_FFMPEG_CAPTURE_OPTIONS"] = saved_opts
+    with _quiet_stderr():
+        cap = cv2.VideoCapture(target)
+        opened = cap.isOpened()
     with _quiet_stderr():
         ok, frame = cap.read() if opened else (False, None)
     if not opened:

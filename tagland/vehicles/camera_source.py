@@ -11,6 +11,7 @@ the timeout (its server may still be starting).
 
 from __future__ import annotations
 
+import contextlib
 import os
 import re
 import threading
@@ -23,6 +24,25 @@ import numpy as np
 from tagland.errors import UserError
 
 _URL = re.compile(r"^(https?|rtsp|rtmp|udp|tcp|rtp|srt)://\S+$")
+
+
+@contextlib.contextmanager
+def _low_latency_demuxing():
+    """FFmpeg's low-latency options for a live stream, only while its capture is created.
+
+    OpenCV reads OPENCV_FFMPEG_CAPTURE_OPTIONS when a capture opens; left set, it would make later
+    captures of ordinary video files in the same process drop frames.
+    """
+    key = "OPENCV_FFMPEG_CAPTURE_OPTIONS"
+    saved = os.environ.get(key)
+    os.environ[key] = saved or "fflags;nobuffer|flags;low_delay"
+    try:
+        yield
+    finally:
+        if saved is None:
+            os.environ.pop(key, None)
+        else:
+            os.environ[key] = saved
 
 
 @dataclass(frozen=True)
@@ -76,9 +96,6 @@ class CameraSource:
         # FFmpeg's own log lines ("Connection refused", "Stream ends prematurely") would break the
         # one-line error contract; our messages say what went wrong.
         os.environ.setdefault("OPENCV_FFMPEG_LOGLEVEL", "0")
-        if kind == "url":
-            # low-latency demuxing for network streams (read before the capture is created)
-            os.environ.setdefault("OPENCV_FFMPEG_CAPTURE_OPTIONS", "fflags;nobuffer|flags;low_delay")
         result: dict = {}
 
         deadline = time.monotonic() + timeout_s
@@ -88,7 +105,11 @@ class CameraSource:
 
             while True:
                 try:
-                    cap = cv2.VideoCapture(target) if kind != "device" else cv2.VideoCapture(target, cv2.CAP_ANY)
+                    if kind == "url":
+                        with _low_latency_demuxing():
+                            cap = cv2.VideoCapture(target)
+                    else:
+                        cap = cv2.VideoCapture(target) if kind != "device" else cv2.VideoCapture(target, cv2.CAP_ANY)
                     ok = cap.isOpened()
                     first = cap.read()[1] if ok else None
                     result["cap"], result["ok"], result["first"] = cap, ok, first

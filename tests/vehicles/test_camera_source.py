@@ -73,3 +73,19 @@ def test_stream_that_comes_up_late_is_waited_for():
     src.close()
     th.join()
     holder["srv"].close()
+
+
+def test_low_latency_options_are_scoped_to_opening_a_stream(monkeypatch):
+    """Left set, FFmpeg's live-stream options make later captures of video files drop frames."""
+    import os
+
+    from tagland.vehicles.camera_source import _low_latency_demuxing
+
+    monkeypatch.delenv("OPENCV_FFMPEG_CAPTURE_OPTIONS", raising=False)
+    with _low_latency_demuxing():
+        assert "nobuffer" in os.environ["OPENCV_FFMPEG_CAPTURE_OPTIONS"]
+    assert "OPENCV_FFMPEG_CAPTURE_OPTIONS" not in os.environ
+    monkeypatch.setenv("OPENCV_FFMPEG_CAPTURE_OPTIONS", "user;choice")
+    with _low_latency_demuxing():
+        assert os.environ["OPENCV_FFMPEG_CAPTURE_OPTIONS"] == "user;choice"
+    assert os.environ["OPENCV_FFMPEG_CAPTURE_OPTIONS"] == "user;choice"
