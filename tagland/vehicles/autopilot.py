@@ -19,6 +19,7 @@ from typing import Protocol
 
 from tagland.types import (
     AttitudeSetpoint,
+    FlightMode,
     HoldSetpoint,
     IdleSetpoint,
     LandSetpoint,
@@ -55,16 +56,18 @@ def apply_setpoint(autopilot: Autopilot, setpoint: Setpoint, t: float) -> None:
     match setpoint:
         case AttitudeSetpoint(roll=r, pitch=p, yaw=y, thrust=th):
             autopilot.set_attitude_target(r, p, y, th, t)
-            if vs.mode.value != "offboard":
+            if vs.mode is not FlightMode.OFFBOARD:
                 autopilot.start_offboard()
         case TakeoffSetpoint(altitude_m=alt):
-            if vs.mode.value != "takeoff" and not (vs.armed and not vs.landed and vs.mode.value == "hold"):
+            # a take-off that finished hands over to HOLD in the air: do not start it again
+            airborne_holding = vs.armed and not vs.landed and vs.mode is FlightMode.HOLD
+            if vs.mode is not FlightMode.TAKEOFF and not airborne_holding:
                 autopilot.takeoff(alt)
         case HoldSetpoint():
-            if vs.mode.value != "hold":
+            if vs.mode is not FlightMode.HOLD:
                 autopilot.hold()
         case LandSetpoint():
-            if vs.mode.value != "land" and vs.armed:
+            if vs.mode is not FlightMode.LAND and vs.armed:
                 autopilot.land()
         case IdleSetpoint():
             pass
