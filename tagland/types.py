@@ -83,6 +83,9 @@ class VehicleState:
 
     roll/pitch/yaw: radians, body FRD in world NED.  velocity_ned: m/s.
     altitude_m: height above home, positive up (PX4's relative altitude).
+    position_ned: the autopilot's local position estimate, world NED, m (origin: its EKF origin).
+    time_s: when the autopilot's state was read, on the caller's clock (the same clock as the
+        observation's `capture_time` and the pilot's `t`); None if unknown.
     """
 
     roll: float = 0.0
@@ -93,6 +96,8 @@ class VehicleState:
     armed: bool = False
     landed: bool = True
     mode: FlightMode = FlightMode.UNKNOWN
+    position_ned: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    time_s: float | None = None
 
 
 @dataclass(frozen=True)
@@ -106,6 +111,9 @@ class Observation:
     board_center_px: where the board's centre projects in that frame, if the vision layer could
         compute it from the tags it saw (lets the pilot aim at the board, not at one tag).
     board_pose: camera <- board pose, if computed.
+    vehicle_history: recent autopilot states (oldest first, each with `time_s`, about the last
+        0.6 s), so that a frame that arrives late can be put into the world with the vehicle
+        state at its own time. Empty when the caller keeps no history.
     """
 
     vehicle: VehicleState
@@ -115,6 +123,7 @@ class Observation:
     focal_px: float | None = None
     board_center_px: tuple[float, float] | None = None
     board_pose: TagPose | None = None
+    vehicle_history: tuple[VehicleState, ...] = ()
 
 
 # ---- setpoints: what an autopilot accepts -------------------------------------------------

@@ -16,6 +16,16 @@ bench_app = typer.Typer(help="Benchmarks (single thread; report them, never asse
 def register(app: typer.Typer) -> None:
     app.add_typer(bench_app, name="bench")
     bench_app.command("vision")(vision)
+    bench_app.command("stream")(_stream)
+
+
+def _stream(
+    frames: int = typer.Option(300, "--frames", min=10, max=100000, help="Frames to measure (30 fps)."),
+) -> None:
+    """Latency of the simulator's MJPEG camera stream on loopback: median, p95, max, frames received."""
+    from tagland.cli.bench_stream import stream
+
+    stream(frames)
 
 
 def _frames(n: int, seed: int):

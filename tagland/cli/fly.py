@@ -33,8 +33,8 @@ def fly(
     """Fly the landing on PX4 (arm, take off to 8 m, hold, track the board in offboard attitude, land)."""
     from tagland.config import validate
     from tagland.config.fly import FlyConfig
-    from tagland.vehicles.fly import fly as run
-    from tagland.vehicles.mavsdk_link import FlyError
+    from tagland.companion.fly import fly as run
+    from tagland.companion.mavsdk_link import FlyError
 
     cfg = validate(FlyConfig, {
         "connect": connect, "camera": camera, "board": board, "calibration": calibration, "out": out,

@@ -69,7 +69,7 @@ def sim(
     if (gcs or camera_url) and not mavlink:
         raise UserError("--gcs/--camera-url: only with --mavlink URL")
     if mavlink:
-        from tagland.sim.mavlink_vehicle import serve
+        from tagland.sim.mavlink.vehicle import serve
 
         summary = serve(sc, mavlink_url=mavlink, gcs_url=gcs, camera_url=camera_url, out_dir=out)
         typer.echo(f"tagland sim --mavlink: {summary.get('outcome', 'done')}", err=True)

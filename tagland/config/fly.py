@@ -14,7 +14,7 @@ from tagland.config.base import StrictModel
 
 
 class WatchdogConfig(StrictModel):
-    """MAVSDK re-sends the last offboard setpoint forever: fly's own watchdog (see vehicles/watchdog.py)."""
+    """MAVSDK re-sends the last offboard setpoint forever: fly's own watchdog (see companion/watchdog.py)."""
 
     pilot_limit_s: float = Field(
         0.25, gt=0.0, le=5.0,

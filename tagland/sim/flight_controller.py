@@ -1,4 +1,4 @@
-"""A PX4-like flight controller for the simulated hexacopter; implements `tagland.vehicles.autopilot.Autopilot`.
+"""A PX4-like flight controller for the simulated hexacopter; implements `tagland.flight.autopilot.Autopilot`.
 
 Structure follows PX4's multicopter stack (mc_pos_control -> mc_att_control -> mc_rate_control
 -> control allocation), with PX4's default parameters where they carry over:
@@ -123,11 +123,12 @@ class FlightController:
     def state(self) -> VehicleState:
         k = self._est
         if k is None:
-            return VehicleState(armed=self.armed, landed=self.landed, mode=self.mode)
+            return VehicleState(armed=self.armed, landed=self.landed, mode=self.mode, time_s=self.now)
         r, p, y = R_to_euler(k.R)
         return VehicleState(
             roll=r, pitch=p, yaw=y, velocity_ned=tuple(float(v) for v in k.vel),
             altitude_m=float(self.home[2] - k.pos[2]), armed=self.armed, landed=self.landed, mode=self.mode,
+            position_ned=tuple(float(v) for v in k.pos), time_s=self.now,
         )
 
     def arm(self) -> bool:

@@ -27,6 +27,7 @@ from __future__ import annotations
 import json
 import math
 import time
+from collections import deque
 from pathlib import Path
 from typing import Callable
 
@@ -43,6 +44,8 @@ PHYSICS_HZ = 500.0
 PILOT_PERIOD_S = 0.1
 TELEMETRY_HZ = 50.0
 JUDGE_EVERY = 5  # physics steps between outcome checks while nothing touches
+HISTORY_HZ = 50.0  # autopilot states kept for the pilot to place late frames (Observation.vehicle_history)
+HISTORY_S = 0.6
 
 
 def _make_detector(board):
@@ -88,7 +91,7 @@ def simulate(scenario, out_dir: Path | None = None, *, video: bool = True,
              progress: Callable[[float], None] | None = None) -> dict:
     from tagland.config.pilot import pilot_config
     from tagland.control.pilot import Pilot
-    from tagland.vehicles.autopilot import apply_setpoint
+    from tagland.flight.autopilot import apply_setpoint
     from tagland.vision.observe import build_observation
 
     wall0, cpu0 = time.perf_counter(), time.process_time()
@@ -143,10 +146,14 @@ def _fly(sc, pcfg, Pilot, apply_setpoint, build_observation, video_dir: Path | N
     status = pilot.status
     first_detection = None
     pilot_dets: dict[int, list] = {}
+    history: deque = deque(maxlen=round(HISTORY_S * HISTORY_HZ) + 1)
+    history_every = round(1.0 / (HISTORY_HZ * dt))
     verdict = None
     for n in range(n_max + 1):
         t = world.time
         k = frames.capture_due(t)
+        if n % history_every == 0:
+            history.append(fc.state())
         if n % pilot_every == 0:
             kf = frames.latest_before(t - sc.latency)
             dets, cap = [], None
@@ -158,7 +165,7 @@ def _fly(sc, pcfg, Pilot, apply_setpoint, build_observation, video_dir: Path | N
                 pilot_dets[kf] = dets
                 if dets and first_detection is None:
                     first_detection = cap
-            obs = build_observation(dets, fc.state(), cap, camera, board)
+            obs = build_observation(dets, fc.state(), cap, camera, board, vehicle_history=tuple(history))
             sp = pilot.step(obs, t)
             status = pilot.status
             apply_setpoint(fc, sp, t)

@@ -4,7 +4,7 @@ Both drivers use it: the lockstep runner (`tagland.sim.runner.simulate`, far fas
 time) and the real-time MAVLink vehicle (`tagland sim --mavlink`). API:
 
     world = SimWorld(scenario)          # tagland.config.scenario.ScenarioConfig
-    world.autopilot                     # FlightController, a tagland.vehicles.autopilot.Autopilot
+    world.autopilot                     # FlightController, a tagland.flight.autopilot.Autopilot
     world.step_physics(n=1)             # n physics steps of world.dt (default 1/500 s)
     world.advance(t)                    # step until world.time >= t
     world.time                          # simulated seconds since start

@@ -40,13 +40,15 @@ def board_center_from_homography(detections, camera: CameraModel, board: Board) 
 
 
 def build_observation(detections, vehicle: VehicleState, capture_time: float | None, camera: CameraModel,
-                      board: Board, attitude=None, level: bool = True) -> Observation:
+                      board: Board, attitude=None, level: bool = True,
+                      vehicle_history: tuple[VehicleState, ...] = ()) -> Observation:
     """Fill pose (per board tag), board pose and the board centre's pixel position.
 
     attitude: as `tagland.vision.pose.camera_down`; default the vehicle state (nadir gimbal camera).
     level: fix the board normal to the attitude's "down" in the poses (the deck is level and the
     gimbal holds the camera nadir); it keeps a 10 px tag's height within ~2 % (free pose: ~7 %).
     Detections of ids not on the board are dropped.
+    vehicle_history: the caller's recent autopilot states (oldest first), passed through.
     """
     att = vehicle if attitude is None else attitude
     dets: list[Detection] = []
@@ -66,6 +68,7 @@ def build_observation(detections, vehicle: VehicleState, capture_time: float | N
         center = board_center_from_homography(dets, camera, board)
     return Observation(
         vehicle=vehicle,
+        vehicle_history=tuple(vehicle_history),
         detections=tuple(dets),
         capture_time=capture_time,
         image_size=(camera.width, camera.height),

@@ -17,11 +17,11 @@ from pathlib import Path
 import pytest
 
 from tagland.config.fly import FlyConfig
-from tagland.vehicles.fly import _pilot_for, fly
-from tagland.vehicles.mavsdk_link import FlyError
-from tests.vehicles.fake_vehicle import free_udp_port
-from tests.vehicles.gcs_listener import GcsListener
-from tests.vehicles.udp_proxy import UdpProxy
+from tagland.companion.fly import _pilot_for, fly
+from tagland.companion.mavsdk_link import FlyError
+from tests.companion.fake_vehicle import free_udp_port
+from tests.companion.gcs_listener import GcsListener
+from tests.companion.udp_proxy import UdpProxy
 
 pytestmark = pytest.mark.slow
 TAGLAND = [sys.executable, "-m", "tagland.cli.main"]

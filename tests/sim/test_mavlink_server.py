@@ -7,11 +7,11 @@ import time
 
 import pytest
 
-from tagland.sim import px4_modes
-from tagland.sim.mavlink_link import parse_link_url
+from tagland.sim.mavlink import px4_modes
+from tagland.sim.mavlink.link import parse_link_url
 from tagland.errors import UserError
 from tagland.types import FlightMode
-from tests.vehicles.fake_vehicle import ServedFake, free_udp_port
+from tests.companion.fake_vehicle import ServedFake, free_udp_port
 
 
 @pytest.mark.parametrize("mode", [FlightMode.TAKEOFF, FlightMode.HOLD, FlightMode.OFFBOARD, FlightMode.LAND])
@@ -124,7 +124,7 @@ def test_offboard_loss_failsafe_switches_to_hold():
 
 def test_a_ground_station_on_the_second_link():
     """What QGroundControl / MAVProxy do on connect, on the GCS link (pymavlink as the GCS)."""
-    from tests.vehicles.gcs_listener import GcsListener
+    from tests.companion.gcs_listener import GcsListener
 
     port, gcs_port = free_udp_port(), free_udp_port()
     with GcsListener(gcs_port) as gcs, ServedFake(port, gcs_port=gcs_port):

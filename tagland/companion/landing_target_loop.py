@@ -10,8 +10,8 @@ from __future__ import annotations
 import asyncio
 import time
 
-from tagland.vehicles.landing_target import LandingTargetSender, landing_target_fields
-from tagland.vehicles.vision_worker import VisionWorker
+from tagland.companion.landing_target import LandingTargetSender, landing_target_fields
+from tagland.companion.vision_worker import VisionWorker
 
 
 async def run_landing_target(cfg, link, source, camera, board, say) -> dict:

@@ -12,8 +12,8 @@ import socket
 import threading
 import time
 
-from tagland.sim.mavlink_link import parse_link_url
-from tagland.sim.mavlink_server import Kinematics, MavlinkServer
+from tagland.sim.mavlink.link import parse_link_url
+from tagland.sim.mavlink.server import Kinematics, MavlinkServer
 from tagland.types import FlightMode, VehicleState
 
 G = 9.81

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from tagland.types import Observation, TagPose, VehicleState
-from tagland.vehicles.landing_target import MAV_FRAME_BODY_FRD, MAV_FRAME_LOCAL_NED, landing_target_fields
+from tagland.companion.landing_target import MAV_FRAME_BODY_FRD, MAV_FRAME_LOCAL_NED, landing_target_fields
 
 
 def _obs(c):

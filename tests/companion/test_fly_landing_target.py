@@ -12,9 +12,9 @@ import pytest
 
 from tagland.config.fly import FlyConfig
 from tagland.config.scenario import ScenarioConfig
-from tagland.sim.camera_stream import CameraStreamServer
-from tagland.vehicles.fly import fly_async
-from tests.vehicles.fake_vehicle import ServedFake, free_udp_port
+from tagland.sim.mavlink.camera_stream import CameraStreamServer
+from tagland.companion.fly import fly_async
+from tests.companion.fake_vehicle import ServedFake, free_udp_port
 
 
 @pytest.fixture(scope="module")

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from tagland.cli.main import main
-from tests.vehicles.fake_vehicle import ServedFake, free_udp_port
+from tests.companion.fake_vehicle import ServedFake, free_udp_port
 
 
 @pytest.fixture(scope="module")
@@ -103,7 +103,7 @@ def test_dead_stream_url_is_one_line_on_the_real_stderr():
 
 
 def test_connect_url_spellings():
-    from tagland.vehicles.mavsdk_link import check_connect_url
+    from tagland.companion.mavsdk_link import check_connect_url
 
     assert check_connect_url("udp://:14540") == "udpin://0.0.0.0:14540"  # MAVSDK's deprecated listening form
     assert check_connect_url("udpin://127.0.0.1:14540") == "udpin://127.0.0.1:14540"

@@ -26,7 +26,7 @@ from pathlib import Path
 from tagland.config.fly import FlyConfig
 from tagland.errors import UserError
 from tagland.output_dir import check_out_dir, make_staging_dir, publish
-from tagland.vehicles.mavsdk_link import FlyError, check_connect_url
+from tagland.companion.mavsdk_link import FlyError, check_connect_url
 
 
 def _vision_setup(cfg: FlyConfig):
@@ -71,8 +71,8 @@ def fly(cfg: FlyConfig, pilot_factory: Callable | None = None, say: Callable[[st
 
 async def fly_async(cfg: FlyConfig, pilot_factory=None, say=None) -> dict:
     from tagland import __version__
-    from tagland.vehicles.camera_source import CameraSource
-    from tagland.vehicles.mavsdk_link import MavsdkLink, quiet_mavsdk_logs
+    from tagland.companion.camera_source import CameraSource
+    from tagland.companion.mavsdk_link import MavsdkLink, quiet_mavsdk_logs
 
     say = say or (lambda s: print(s, file=sys.stderr, flush=True))
     check_connect_url(cfg.connect)
@@ -90,13 +90,13 @@ async def fly_async(cfg: FlyConfig, pilot_factory=None, say=None) -> dict:
         if out is not None:
             tmp = make_staging_dir(out)
         if cfg.landing_target_only:
-            from tagland.vehicles.landing_target_loop import run_landing_target
+            from tagland.companion.landing_target_loop import run_landing_target
 
             summary = await run_landing_target(cfg, link, source, camera, board, say)
         else:
             hover = await link.hover_thrust()
             pilot = pilot_factory(cfg, hover) if pilot_factory else _pilot_for(cfg, hover)
-            from tagland.vehicles.fly_loop import FlightLoop
+            from tagland.companion.fly_loop import FlightLoop
 
             loop = FlightLoop(cfg, link, source, camera, board, pilot, tmp, say)
             loop.hover_from_vehicle = hover
@@ -106,7 +106,7 @@ async def fly_async(cfg: FlyConfig, pilot_factory=None, say=None) -> dict:
                 loop.finish()
         summary.update(version=__version__, config=cfg.model_dump())
         if tmp is not None and (tmp / "telemetry.csv").exists():
-            from tagland.vehicles.fly_figures import write_fly_figures
+            from tagland.companion.fly_figures import write_fly_figures
 
             write_fly_figures(tmp / "telemetry.csv", tmp)
         if tmp is not None:

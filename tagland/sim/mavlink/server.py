@@ -1,4 +1,4 @@
-"""Any `tagland.vehicles.autopilot.Autopilot` served as a PX4-dialect MAVLink vehicle.
+"""Any `tagland.flight.autopilot.Autopilot` served as a PX4-dialect MAVLink vehicle.
 
 What MAVSDK, QGroundControl and MAVProxy need from a PX4 vehicle, and nothing more:
 HEARTBEAT (MAV_AUTOPILOT_PX4, compid 1, PX4 custom-mode encoding), SYS_STATUS,
@@ -21,11 +21,11 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from tagland.sim import px4_modes
-from tagland.sim.mavlink_link import Link, LinkUrl, open_link
-from tagland.sim.mavlink_telemetry import Kinematics, publish_streams, send_autopilot_version, send_home
+from tagland.sim.mavlink import px4_modes
+from tagland.sim.mavlink.link import Link, LinkUrl, open_link
+from tagland.sim.mavlink.telemetry import Kinematics, publish_streams, send_autopilot_version, send_home
 from tagland.types import FlightMode
-from tagland.vehicles.autopilot import Autopilot
+from tagland.flight.autopilot import Autopilot
 
 __all__ = ["Kinematics", "MavlinkServer", "FailsafeEvent"]
 

@@ -9,7 +9,7 @@ import time
 
 import numpy as np
 
-from tagland.sim.camera_stream import CameraStreamServer
+from tagland.sim.mavlink.camera_stream import CameraStreamServer
 from tagland.types import AttitudeSetpoint, FlightMode, PilotStatus, TakeoffSetpoint
 
 

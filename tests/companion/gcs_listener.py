@@ -9,7 +9,7 @@ import time
 
 os.environ.setdefault("MAVLINK20", "1")
 
-from tagland.sim.px4_modes import decode_custom_mode  # noqa: E402
+from tagland.sim.mavlink.px4_modes import decode_custom_mode  # noqa: E402
 
 
 class GcsListener:

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from tagland.errors import UserError
-from tagland.vehicles.camera_source import CameraSource, classify
-from tests.vehicles.fly_harness import SyntheticCamera
+from tagland.companion.camera_source import CameraSource, classify
+from tests.companion.fly_harness import SyntheticCamera
 
 
 def test_classify():
@@ -52,7 +52,7 @@ def test_stream_that_comes_up_late_is_waited_for():
     import socket
     import threading
 
-    from tagland.sim.camera_stream import CameraStreamServer
+    from tagland.sim.mavlink.camera_stream import CameraStreamServer
 
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
@@ -79,7 +79,7 @@ def test_low_latency_options_are_scoped_to_opening_a_stream(monkeypatch):
     """Left set, FFmpeg's live-stream options make later captures of video files drop frames."""
     import os
 
-    from tagland.vehicles.camera_source import _low_latency_demuxing
+    from tagland.companion.camera_source import _low_latency_demuxing
 
     monkeypatch.delenv("OPENCV_FFMPEG_CAPTURE_OPTIONS", raising=False)
     with _low_latency_demuxing():

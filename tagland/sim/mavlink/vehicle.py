@@ -26,8 +26,8 @@ import numpy as np
 
 from tagland.errors import UserError
 from tagland.output_dir import check_out_dir, discard, make_staging_dir, publish
-from tagland.sim.mavlink_link import parse_link_url
-from tagland.sim.mavlink_telemetry import Kinematics
+from tagland.sim.mavlink.link import parse_link_url
+from tagland.sim.mavlink.telemetry import Kinematics
 
 CAMERA_HZ = 30.0
 LOG_HZ = 10.0
@@ -67,8 +67,8 @@ def serve(
     UserError, nothing written).
     """
     from tagland import __version__
-    from tagland.sim.camera_stream import CameraStreamServer
-    from tagland.sim.mavlink_server import MavlinkServer
+    from tagland.sim.mavlink.camera_stream import CameraStreamServer
+    from tagland.sim.mavlink.server import MavlinkServer
     from tagland.sim.outcome import Judge, Verdict
 
     link = parse_link_url(mavlink_url, "--mavlink")
@@ -219,7 +219,7 @@ def _write(tmp: Path, summary: dict, rows: list, out: Path) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """`python -m tagland.sim.mavlink_vehicle --mavlink URL [--gcs URL] [--camera-url URL] [--out DIR]`
+    """`python -m tagland.sim.mavlink.vehicle --mavlink URL [--gcs URL] [--camera-url URL] [--out DIR]`
     (the same as `tagland sim --mavlink ...` with the default scenario; for tests and debugging)."""
     import argparse
 

@@ -1,14 +1,13 @@
-"""Measure the camera stream's latency: `python -m tagland.sim.camera_stream_bench [--frames N]`.
+"""`tagland bench stream [--frames N]`: the simulator's MJPEG camera stream, publish -> decoded frame.
 
 Serves 640x480 grey frames at 30 fps on a free loopback port, each carrying its frame number
 as a 16-bit code of black/white blocks in the top row; reads them back through
-`tagland.vehicles.camera_source.CameraSource` (cv2.VideoCapture, FFmpeg) and reports
+`tagland.companion.camera_source.CameraSource` (cv2.VideoCapture, FFmpeg) and reports
 publish -> decoded-frame latency (median, p95, max) and the fraction of frames received.
 """
 
 from __future__ import annotations
 
-import argparse
 import statistics
 import threading
 import time
@@ -31,12 +30,10 @@ def decode(img: np.ndarray) -> int:
     return sum(1 << b for b in range(BITS) if g[8:BLOCK - 8, b * BLOCK + 8:(b + 1) * BLOCK - 8].mean() > 128)
 
 
-def main(argv: list[str] | None = None) -> None:
-    ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--frames", type=int, default=300)
-    args = ap.parse_args(argv)
-    from tagland.sim.camera_stream import CameraStreamServer
-    from tagland.vehicles.camera_source import CameraSource
+def stream(frames: int = 300) -> None:
+    """Serve 640x480 frames at 30 fps over MJPEG/HTTP on loopback, read them back, print the latency."""
+    from tagland.sim.mavlink.camera_stream import CameraStreamServer
+    from tagland.companion.camera_source import CameraSource
 
     server = CameraStreamServer("http://127.0.0.1:0/camera.mjpg")
     sent: dict[int, float] = {}
@@ -46,7 +43,7 @@ def main(argv: list[str] | None = None) -> None:
     def produce() -> None:
         n = 0
         t0 = time.monotonic()
-        while not stop.is_set() and n < args.frames + 60:
+        while not stop.is_set() and n < frames + 60:
             img = encode(n, rng)
             sent[n] = time.monotonic()
             server.publish(img)
@@ -58,7 +55,7 @@ def main(argv: list[str] | None = None) -> None:
     src = CameraSource.open(server.url, timeout_s=10.0)
     lat, got = [], set()
     try:
-        while len(got) < args.frames and prod.is_alive():
+        while len(got) < frames and prod.is_alive():
             frame = src.read(timeout_s=2.0)
             if frame is None:
                 break
@@ -82,6 +79,3 @@ def main(argv: list[str] | None = None) -> None:
         f"JPEG encode {1000 * server.encode_s / max(server.published, 1):.2f} ms/frame"
     )
 
-
-if __name__ == "__main__":
-    main()

@@ -6,7 +6,7 @@ import math
 
 from tagland.config.fly import WatchdogConfig
 from tagland.types import AttitudeSetpoint
-from tagland.vehicles.watchdog import Watchdog
+from tagland.companion.watchdog import Watchdog
 
 
 class Clock:

@@ -5,8 +5,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from tagland.sim import px4_modes
-from tagland.sim.mavlink_link import Link
+from tagland.sim.mavlink import px4_modes
+from tagland.sim.mavlink.link import Link
 from tagland.types import FlightMode, VehicleState
 
 EARTH_RADIUS_M = 6378137.0

@@ -35,7 +35,7 @@ from tagland.types import (
     VehicleState,
 )
 
-from tagland.vehicles.mavsdk_common import (  # noqa: F401 (re-exported: fly and the CLI import them from here)
+from tagland.companion.mavsdk_common import (  # noqa: F401 (re-exported: fly and the CLI import them from here)
     OFFBOARD_CONFIRM_S,
     FlyError,
     check_connect_url,
@@ -156,7 +156,8 @@ class MavsdkLink:
     def state(self) -> VehicleState:
         v = self._v
         return VehicleState(roll=v["roll"], pitch=v["pitch"], yaw=v["yaw"], velocity_ned=v["vel"],
-                            altitude_m=v["alt"], armed=v["armed"], landed=v["landed"], mode=v["mode"])
+                            altitude_m=v["alt"], armed=v["armed"], landed=v["landed"], mode=v["mode"],
+                            position_ned=(v["north"], v["east"], v["down"]))  # time_s: stamped by the caller on its clock
 
     def position_ned(self) -> tuple[float, float, float]:
         v = self._v

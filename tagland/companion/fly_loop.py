@@ -18,10 +18,10 @@ import time
 from pathlib import Path
 
 from tagland.types import AttitudeSetpoint, FlightMode, HoldSetpoint, IdleSetpoint
-from tagland.vehicles.flight_log import FlightLog
-from tagland.vehicles.mavsdk_link import FlyError
-from tagland.vehicles.vision_worker import VisionWorker
-from tagland.vehicles.watchdog import Watchdog
+from tagland.companion.flight_log import FlightLog
+from tagland.companion.mavsdk_link import FlyError
+from tagland.companion.vision_worker import VisionWorker
+from tagland.companion.watchdog import Watchdog
 
 ERROR_OUTCOMES = {"timeout", "watchdog", "link_lost", "refused", "interrupted", "camera"}
 

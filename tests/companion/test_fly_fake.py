@@ -15,11 +15,11 @@ import pytest
 
 from tagland.config.fly import FlyConfig
 from tagland.types import FlightMode
-from tagland.vehicles.fly import fly, fly_async
-from tagland.vehicles.mavsdk_link import FlyError
-from tests.vehicles.fake_vehicle import ServedFake, free_udp_port
-from tests.vehicles.fly_harness import ScriptedPilot, SyntheticCamera
-from tests.vehicles.udp_proxy import UdpProxy
+from tagland.companion.fly import fly, fly_async
+from tagland.companion.mavsdk_link import FlyError
+from tests.companion.fake_vehicle import ServedFake, free_udp_port
+from tests.companion.fly_harness import ScriptedPilot, SyntheticCamera
+from tests.companion.udp_proxy import UdpProxy
 
 pytestmark = pytest.mark.slow  # real time: each flight takes a few seconds
 
