@@ -3,7 +3,7 @@
 The proportional matrix law ('tagland') needs a steady offset to hold the tilt that following the
 deck asks for (drag at 2 m/s: ~15 deg, plus the circle's centripetal ~5 deg), and its gain grows as
 it descends; the pursuit law feeds the deck's velocity and turn forward, and turns with the deck
-once on it (README "A faster controller": tagland 0/5, pursuit 5/5 at 2 m/s).
+once on it (docs/RESULTS.md "Pursuit against tagland": tagland 0/5, pursuit 5/5 at 2 m/s).
 """
 
 import pytest
