@@ -27,6 +27,7 @@ from typing import Any, Literal
 from pydantic import Field, ValidationInfo, field_validator, model_validator
 
 from tagland.config.base import StrictModel, validate
+from tagland.config.deck import EstimatorConfig
 from tagland.errors import UserError
 
 # Default camera of the project (640x480, HFOV 2.0 rad): fx = 320 / tan(1.0).
@@ -279,6 +280,7 @@ class PilotConfig(StrictModel):
     mission: MissionConfig = MissionConfig()
     safety: SafetyConfig = SafetyConfig()
     pursuit: PursuitConfig = PursuitConfig()
+    estimator: EstimatorConfig = EstimatorConfig()
 
 
 PRESETS: dict[str, PilotConfig] = {

@@ -1,0 +1,94 @@
+"""Observations -> the deck estimate: vehicle history, latency, board measurement, estimator, hint.
+
+    tracker.observe(obs)  # every step: the vehicle's states; a new frame's board pose; a hint
+    tracker.estimate(t)   # the deck predicted to t (world NED), or None
+
+The frame's stamp (`Observation.capture_time`) is taken as its arrival time: the frame was captured
+`latency_s` earlier, estimated online (tagland.control.latency) or fixed by the configuration. The
+board pose is put into the world with the vehicle's state at that capture time, interpolated from
+the history (tagland.control.deck_measurement); without a history the newest state stands in.
+Pure: everything comes from the Observation.
+"""
+
+from __future__ import annotations
+
+import math
+
+from tagland.config.deck import EstimatorConfig
+from tagland.control.deck_estimator import DeckEstimate, DeckEstimator, DeckMeasurement
+from tagland.control.deck_measurement import Pose, VehicleTrack, board_measurement
+from tagland.control.latency import LatencyEstimator
+from tagland.types import Observation
+
+
+class DeckTracker:
+    def __init__(self, cfg: EstimatorConfig) -> None:
+        self.cfg = cfg
+        self.track = VehicleTrack(cfg.history_s)
+        self.filter = DeckEstimator(cfg)
+        self.latency = LatencyEstimator(cfg)
+        self.reset()
+
+    def reset(self) -> None:
+        self.track.reset()
+        self.filter.reset()
+        self.latency.reset()
+        self.last_frame_t: float | None = None  # capture time (estimated) of the newest accepted frame
+        self._hint_t: float | None = None
+
+    @property
+    def latency_s(self) -> float:
+        if self.cfg.latency == "fixed":
+            return self.cfg.latency_s
+        est = self.latency.estimate_s
+        return self.cfg.latency_s if est is None else est
+
+    def vehicle_now(self, t: float) -> Pose | None:
+        """The vehicle at t from its newest state (extrapolated briefly), or the newest state itself."""
+        return self.track.at(t) or self.track.newest
+
+    def observe_vehicle(self, obs: Observation) -> None:
+        hist = getattr(obs, "vehicle_history", ()) or ()
+        try:
+            self.track.add(tuple(hist) + (obs.vehicle,))
+        except TypeError:
+            pass
+
+    def observe_frame(self, obs: Observation, stamp: float) -> bool:
+        """A new frame that carries a board pose: fuse it; True if the estimator accepted it."""
+        bp = obs.board_pose
+        if bp is None:
+            return False
+        if self.cfg.latency == "estimate":
+            self.latency.add(stamp, bp.t, self.track.arrays())
+        capture = stamp - self.latency_s
+        pose = self.track.at(capture)
+        if pose is None:
+            pose = self.track.newest  # no history that far back: the newest state stands in
+            if pose is None:
+                return False
+            pose = Pose(capture, pose.position_ned, pose.velocity_ned, pose.roll, pose.pitch, pose.yaw)
+        m = board_measurement(bp, pose, self.cfg)
+        if m is None:
+            return False
+        ok = self.filter.update(m)
+        if ok:
+            self.last_frame_t = capture if self.last_frame_t is None else max(self.last_frame_t, capture)
+        return ok
+
+    def observe_hint(self, t: float, position_ne, velocity_ne, sigma_m: float, sigma_m_s: float) -> bool:
+        """A rover's own position/velocity (GNSS over a link), world NED, at time t: fused when it is new."""
+        try:
+            t = float(t)
+        except (TypeError, ValueError):
+            return False
+        if not math.isfinite(t) or (self._hint_t is not None and t <= self._hint_t):
+            return False
+        self._hint_t = t
+        pos = None if position_ne is None else (position_ne[0], position_ne[1], math.nan)
+        m = DeckMeasurement(t=t, position_ned=pos, position_sigma_m=(sigma_m, sigma_m, 1.0), velocity_ne=velocity_ne,
+                            velocity_sigma_m_s=sigma_m_s, source="hint")
+        return self.filter.update(m)
+
+    def estimate(self, t: float) -> DeckEstimate | None:
+        return self.filter.predict(t)
