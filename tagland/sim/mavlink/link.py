@@ -12,13 +12,17 @@ URLs (MAVSDK's spelling, so one vocabulary serves `tagland sim` and `tagland fly
 
 from __future__ import annotations
 
+import contextlib
+import io
 import os
 import re
+import socket
 from dataclasses import dataclass, field
 
 os.environ.setdefault("MAVLINK20", "1")  # PX4 speaks MAVLink 2; must be set before pymavlink loads
 
 from tagland.errors import UserError
+from tagland.sim.mavlink.decode import Inbox
 
 _URL = re.compile(r"^(udp|udpin|udpout|tcpin|tcpout)://([A-Za-z0-9_.\-]*|\[[0-9a-fA-F:]+\]):(\d{1,5})$")
 
@@ -52,7 +56,20 @@ def parse_link_url(url: str, what: str = "--mavlink") -> LinkUrl:
         raise UserError(f"{what} {url!r}: port {port} out of range 1..65535")
     if scheme in ("udpout", "tcpout") and not host:
         raise UserError(f"{what} {url!r}: {scheme} needs a host to send to")
-    return LinkUrl(scheme, host.strip("[]"), port)
+    if ":" in host:  # pymavlink's UDP and TCP links are IPv4 only
+        raise UserError(f"{what} {url!r}: IPv6 addresses are not supported; use an IPv4 address such as 127.0.0.1")
+    return LinkUrl(scheme, host, port)
+
+
+def resolve(url: LinkUrl, what: str) -> None:
+    """Fail now (one line) if the host does not resolve to an IPv4 address: pymavlink would
+    otherwise resolve it on every send and drop the error, serving nothing for the whole flight."""
+    if not url.host:
+        return
+    try:
+        socket.getaddrinfo(url.host, url.port, socket.AF_INET)
+    except (socket.gaierror, UnicodeError):
+        raise UserError(f"{what} {url}: host {url.host!r} does not resolve to an IPv4 address") from None
 
 
 # Default PX4 stream rates on a companion/GCS link (Hz), changed by MAV_CMD_SET_MESSAGE_INTERVAL.
@@ -76,6 +93,7 @@ class Link:
     name: str
     url: LinkUrl
     conn: object  # pymavlink mavfile
+    inbox: Inbox  # every byte received goes through it (the decoding boundary)
     rates_hz: dict[str, float] = field(default_factory=lambda: dict(DEFAULT_RATES_HZ))
     last_sent: dict[str, float] = field(default_factory=dict)
     last_heard: float | None = None  # vehicle time of the last message from the peer
@@ -97,17 +115,28 @@ class Link:
 
 
 def open_link(name: str, url: LinkUrl, system_id: int = 1, component_id: int = 1) -> Link:
-    """Open the socket (bind or resolve now, so a bad address fails before the flight starts)."""
+    """Open the socket (bind or resolve now, so a bad address fails before the flight starts).
+
+    A listening UDP port is bound exclusively: pymavlink sets SO_REUSEADDR, which on Linux lets a
+    second server bind the same port and split the traffic; clearing it after the bind makes any
+    later bind of that port fail. What pymavlink prints while connecting is kept off stdout.
+    """
     from pymavlink import mavutil
 
+    resolve(url, name)
+    printed = io.StringIO()
     try:
-        conn = mavutil.mavlink_connection(
-            url.pymavlink_device(),
-            source_system=system_id,
-            source_component=component_id,
-            dialect="common",
-            autoreconnect=True,
-        )
+        with contextlib.redirect_stdout(printed):
+            conn = mavutil.mavlink_connection(
+                url.pymavlink_device(),
+                source_system=system_id,
+                source_component=component_id,
+                dialect="common",
+                autoreconnect=True,
+            )
     except OSError as exc:
         raise UserError(f"{name} {url}: cannot open ({exc.strerror or exc})") from None
-    return Link(name=name, url=url, conn=conn)
+    port = getattr(conn, "port", None)
+    if url.scheme == "udpin" and isinstance(port, socket.socket):
+        port.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 0)
+    return Link(name=name, url=url, conn=conn, inbox=Inbox(conn, datagrams=url.scheme.startswith("udp")))

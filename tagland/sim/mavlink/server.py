@@ -22,6 +22,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from tagland.sim.mavlink import px4_modes
+from tagland.sim.mavlink.decode import Accepted, Rejected
 from tagland.sim.mavlink.link import Link, LinkUrl, open_link
 from tagland.sim.mavlink.telemetry import Kinematics, publish_streams, send_autopilot_version, send_home
 from tagland.types import FlightMode
@@ -88,18 +89,18 @@ class MavlinkServer:
         self._prev_mode: FlightMode | None = None
         self._mode_cmd_t = -1.0  # vehicle time of the last mode change a client asked for
         self._last_check_t = 0.0
+        self.rejected: list[str] = []  # the latest reasons the decoding boundary refused a message
+        self.rejected_count = 0
+        self.internal_errors: list[str] = []  # exceptions of ours while handling a checked message (a bug)
 
     # ---- the loop ---------------------------------------------------------------------------
 
     def step(self, t: float) -> None:
         """Handle everything that arrived, run the offboard-loss check, send what is due."""
         for link in self.links:
-            for _ in range(200):  # bounded: a flood must not starve the physics
-                msg = link.conn.recv_msg()
-                if msg is None:
-                    break
+            for item in link.inbox.read(self.params):  # the decoding boundary: checked, bounded
                 link.last_heard = t
-                self._handle(link, msg, t)
+                self._receive(link, item, t)
         self._check_offboard_loss(t)
         state = self.autopilot.state()
         kin = self.kinematics()
@@ -108,6 +109,15 @@ class MavlinkServer:
             for severity, text in self._pending_text:
                 link.mav.statustext_send(severity, text.encode()[:50])
         self._pending_text.clear()
+
+    def input_report(self) -> dict:
+        """What the decoding boundary refused or dropped, for the flight's summary."""
+        inboxes = [link.inbox for link in self.links]
+        return {"mavlink_input": {
+            "rejected": self.rejected_count, "latest_rejections": self.rejected[-5:],
+            "undecodable": sum(i.undecodable for i in inboxes), "dropped_in_floods": sum(i.dropped for i in inboxes),
+            "internal_errors": self.internal_errors[-5:], "library_output": [x for i in inboxes for x in i.library_output],
+        }}
 
     def close(self) -> None:
         for link in self.links:
@@ -118,7 +128,8 @@ class MavlinkServer:
 
     def say(self, text: str, severity: int = 4) -> None:
         """Queue a STATUSTEXT for every link (severity 4 = MAV_SEVERITY_WARNING)."""
-        self._pending_text.append((severity, text))
+        if len(self._pending_text) < 10:  # a flood of rejections must not become a flood of replies
+            self._pending_text.append((severity, text))
 
     # ---- PX4 offboard-loss failsafe ---------------------------------------------------------
 
@@ -150,7 +161,26 @@ class MavlinkServer:
 
     # ---- incoming messages ------------------------------------------------------------------
 
-    def _handle(self, link: Link, msg, t: float) -> None:
+    def _receive(self, link: Link, item: Accepted | Rejected, t: float) -> None:
+        """One checked message: a rejected one is answered, never acted on; the server never dies of it."""
+        msg = item.msg
+        if isinstance(item, Rejected):
+            self.rejected.append(item.reason)
+            del self.rejected[:-20]
+            self.rejected_count += 1
+            self.say(f"rejected: {item.reason}", severity=3)  # MAV_SEVERITY_ERROR
+            if msg.get_type() in ("COMMAND_LONG", "COMMAND_INT"):
+                link.mav.command_ack_send(msg.command, RESULT_DENIED, 0, 0, msg.get_srcSystem(), msg.get_srcComponent())
+            elif msg.get_type() == "PARAM_SET" and msg.param_id in self.params:
+                self._send_param(link, msg.param_id)  # PX4 answers a refused set with the value kept
+            return
+        try:
+            self._handle(link, msg, t, item.param_value)
+        except Exception as exc:  # noqa: BLE001 -- a bug of ours: reported and counted, the flight goes on
+            self.internal_errors.append(f"{msg.get_type()}: {exc.__class__.__name__}: {exc}"[:200])
+            self.say(f"internal error on {msg.get_type()}", severity=2)
+
+    def _handle(self, link: Link, msg, t: float, param_value: float | None = None) -> None:
         kind = msg.get_type()
         if kind in ("COMMAND_LONG", "COMMAND_INT"):
             if msg.target_system in (0, 1) and msg.target_component in (0, 1):
@@ -166,11 +196,9 @@ class MavlinkServer:
         elif kind == "PARAM_REQUEST_LIST":
             for name in self.params:
                 self._send_param(link, name)
-        elif kind == "PARAM_SET":
-            if msg.param_id in self.params and math.isfinite(msg.param_value):
-                self.params[msg.param_id] = (float(msg.param_value), self.params[msg.param_id][1])
-            if msg.param_id in self.params:
-                self._send_param(link, msg.param_id)
+        elif kind == "PARAM_SET":  # checked at the boundary: a known name, a value in its range
+            self.params[msg.param_id] = (param_value, self.params[msg.param_id][1])
+            self._send_param(link, msg.param_id)
         elif kind == "MISSION_REQUEST_LIST":  # QGC/MAVProxy download missions on connect: there are none
             link.mav.mission_count_send(msg.get_srcSystem(), msg.get_srcComponent(), 0,
                                         getattr(msg, "mission_type", 0))
@@ -185,9 +213,7 @@ class MavlinkServer:
         if msg.type_mask & 0x80:  # ATTITUDE_TARGET_TYPEMASK_ATTITUDE_IGNORE: rates only, unsupported
             return
         w, x, y, z = msg.q
-        norm = math.sqrt(w * w + x * x + y * y + z * z)
-        if not math.isfinite(norm) or norm < 1e-6 or not math.isfinite(msg.thrust):
-            return
+        norm = math.sqrt(w * w + x * x + y * y + z * z)  # finite and ~1: checked at the boundary
         w, x, y, z = w / norm, x / norm, y / norm, z / norm
         roll = math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
         pitch = math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x))))

@@ -178,6 +178,7 @@ def serve(
         "loop_stalls": stalls,  # (sim time, gap s) of turns more than 0.2 s apart
         "failsafes": [{"t": f.t, "reason": f.reason, "action": f.action.value} for f in server.failsafes],
         "setpoints_received": server.attitude_targets,
+        **server.input_report(),
         "mavlink_url": str(link),
         "gcs_url": str(gcs) if gcs else None,
         "camera_url": camera.url if camera else None,
