@@ -24,6 +24,7 @@ COMMAND_MODULES = [
     "tagland.cli.batch",
     "tagland.cli.detect",
     "tagland.cli.board",
+    "tagland.cli.calibrate",
     "tagland.cli.bench",
     "tagland.cli.fly",
 ]
