@@ -51,3 +51,34 @@ def test_pdf_written_atomically_and_bad_outputs(tmp_path, capsys):
         err = capsys.readouterr().err
         assert err.count("\n") == 1 and problem in err
     assert [p.name for p in tmp_path.iterdir()] == ["b.pdf"]
+
+
+def test_pdf_rasterised_is_true_scale_and_decodes(tmp_path):
+    """The PDF a user prints: page size, and both tags found at their true size in a raster of it."""
+    import pypdfium2 as pdfium
+    from pyapriltags import Detector
+
+    out = tmp_path / "board.pdf"
+    assert main(["board", "--out", str(out)]) == 0
+    b = default_board()
+    pdf = pdfium.PdfDocument(str(out))
+    try:
+        assert len(pdf) == 1
+        page = pdf[0]
+        pt_per_m = 72 / 0.0254
+        assert page.get_size() == pytest.approx((b.width_m * pt_per_m, b.length_m * pt_per_m), abs=0.5)
+        dpi = 40
+        img = np.array(page.render(scale=dpi / 72, grayscale=True).to_pil().convert("L"))
+    finally:
+        pdf.close()
+    ppm = dpi / 0.0254
+    assert img.shape == pytest.approx((b.length_m * ppm, b.width_m * ppm), abs=1)
+    dets = {r.tag_id: r for r in Detector(quad_decimate=1.0).detect(img)}
+    assert set(dets) == {0, 1}
+    for tid, r in dets.items():
+        edge = np.mean(np.linalg.norm(r.corners - np.roll(r.corners, -1, axis=0), axis=1)) / ppm
+        assert edge == pytest.approx(b.tag(tid).size_m, abs=1.5 / ppm)
+        centre_m = (np.array(r.center) - np.array([img.shape[1], img.shape[0]]) / 2) / ppm
+        tag = b.tag(tid)
+        # page x right = board +y, page y down = board -x (forward is up)
+        assert centre_m == pytest.approx([tag.center_xy[1], -tag.center_xy[0]], abs=2 / ppm)
