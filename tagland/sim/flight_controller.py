@@ -53,7 +53,13 @@ from tagland.sim.hexacopter import HexacopterParams
 from tagland.sim.px4_params import FlightControllerParams
 from tagland.types import FlightMode, VehicleState
 
-POSITION_HZ = 100.0
+# PX4's loop rates as PX4 SITL runs them on Gazebo Classic, whose worlds step at 250 Hz and whose
+# IMU plugin publishes every step: the rate and attitude loops run on each gyro sample (250 Hz),
+# position control on each EKF2 output (EKF2_PREDICT_US 10 ms rounded to whole 4 ms IMU samples:
+# every 3rd, 83.3 Hz). The physics runs at 500 Hz and holds the motor commands in between.
+RATE_HZ = 250.0
+POSITION_EVERY = 3
+POSITION_HZ = RATE_HZ / POSITION_EVERY
 ESTIMATE_ERROR_PERIOD_S = 0.02
 
 
@@ -70,7 +76,8 @@ class Kinematics:
 class FlightController:
     """PX4-like autopilot. `update(t, kin)` runs the whole cascade once and returns motor commands."""
 
-    def __init__(self, params: HexacopterParams, fc: FlightControllerParams | None = None, seed: int = 0, dt: float = 0.002):
+    def __init__(self, params: HexacopterParams, fc: FlightControllerParams | None = None, seed: int = 0,
+                 dt: float = 1.0 / RATE_HZ):
         self.p = params
         self.c = fc or FlightControllerParams()
         self.dt = dt
@@ -192,8 +199,8 @@ class FlightController:
     def update(self, t: float, kin: Kinematics) -> list[float]:
         """One control step at time t. Returns the six motor commands in 0..1 (0 when disarmed).
 
-        Attitude and rate control run every call (the physics rate); position control at
-        `POSITION_HZ`, as PX4 runs mc_pos_control on each local-position estimate.
+        Called at `RATE_HZ` (every `dt`): attitude and rate control run every call, position control
+        every `POSITION_EVERY`-th (`POSITION_HZ`), as PX4 runs mc_pos_control on each local-position estimate.
         """
         self.now = t
         if t - self._est_err_t >= ESTIMATE_ERROR_PERIOD_S - 1e-9:  # EKF error: Gauss-Markov at 50 Hz

@@ -32,7 +32,7 @@ import numpy as np
 
 from tagland.errors import UserError
 from tagland.frames import R_to_euler
-from tagland.sim.flight_controller import FlightController, Kinematics
+from tagland.sim.flight_controller import RATE_HZ, FlightController, Kinematics
 from tagland.sim.px4_params import FlightControllerParams
 from tagland.sim.gimbal_camera import camera_pose
 from tagland.sim.hexacopter import DEFAULT_PARAMS, HexacopterParams
@@ -41,6 +41,7 @@ from tagland.sim.rover import RoverState, path_from_scenario
 from tagland.sim.wind import Wind
 
 _S = np.array([1.0, -1.0, -1.0])  # NWU <-> NED and FLU <-> FRD are both diag(1, -1, -1)
+_S6 = np.concatenate([_S, _S])  # a free joint's (linear, angular) velocity
 
 
 MIN_START_CLEARANCE_M = 2.0  # the board's half length plus the vehicle's half span
@@ -116,10 +117,13 @@ class SimWorld:
             )
         self.wind = Wind(scenario.wind, scenario.wind_direction_deg, scenario.gust, scenario.seed)
         self._wind_ned = self.wind.step(0.0)
-        self.autopilot = FlightController(params, fc_params, seed=scenario.seed, dt=self.dt)
+        # the autopilot runs its rate loop every `_fc_every` physics steps; the motors hold its commands
+        self._fc_every = max(1, round(physics_hz / RATE_HZ))
+        self.autopilot = FlightController(params, fc_params, seed=scenario.seed, dt=self._fc_every * self.dt)
         self.time = 0.0
         self._steps = 0
         self.motor_w = [0.0] * 6
+        self._w_ref = [0.0] * 6  # rotor speed references of the last motor commands, rad/s
         self._rotor_flu = np.array(params.rotor_pos_flu) - np.array(params.com_flu)
         self._com_flu = np.array(params.com_flu)
         self._dirs = np.array(params.rotor_dir, dtype=float)
@@ -134,6 +138,11 @@ class SimWorld:
         self._rover, self._rover_t = self.path.state(0.0), 0.0
         self._set_rover(self._rover, snap=True)
         mujoco.mj_forward(self.model, self.data)  # body poses read zero until this has run
+        # views into MjData (its buffers never move): the step reads and writes them without indexing
+        self._R_view = self.data.xmat[self._vb]
+        self._qv_view = self.data.qvel[self._vv : self._vv + 6]
+        self._qp_view = self.data.qpos[self._vq : self._vq + 3]
+        self._xfrc_view = self.data.xfrc_applied[self._vb]
         self._renderer = None
         self._contacts = (False, False, False)
         self._update_contacts()
@@ -149,38 +158,47 @@ class SimWorld:
             self._step()
 
     def _step(self) -> None:
-        d, p, dt = self.data, self.p, self.dt
         self._rover = self.path.state(self.time)
         self._set_rover(self._rover)
-        u = self.autopilot.update(self.time, self._kinematics())
-        # motors: reference speed from the command (gazebo_mavlink_interface), first-order lag
-        armed, wmax, w0 = self.autopilot.armed, p.max_rot_velocity, p.idle_rot_velocity
-        w = self.motor_w
-        for i in range(6):
-            ref = min(u[i] * wmax + w0, wmax) if armed else 0.0
-            w[i] += (ref - w[i]) * (self._lag_up if ref > w[i] else self._lag_down)
-        self._wind_ned = self.wind.step(dt)
-        d.xfrc_applied[self._vb] = self._rotor_wrench()
-        mujoco.mj_step(self.model, d)
+        if self._steps % self._fc_every == 0:  # the autopilot's rate loop
+            self._set_motor_refs(self.autopilot.update(self.time, self._kinematics()))
+        self._motors_follow()
+        self._wind_ned = self.wind.step(self.dt)
+        self._xfrc_view[:] = self._rotor_wrench()
+        mujoco.mj_step(self.model, self.data)
         self._steps += 1
-        self.time = self._steps * dt
+        self.time = self._steps * self.dt
         self._rover_t = None
         self._update_contacts()
 
-    def _rotor_wrench(self) -> np.ndarray:
+    def _set_motor_refs(self, u) -> None:
+        """Reference speeds of the motor commands u (0..1): gazebo_mavlink_interface's w = 1500 u + 100."""
+        p = self.p
+        if self.autopilot.armed:
+            wmax, w0 = p.max_rot_velocity, p.idle_rot_velocity
+            self._w_ref = [min(ui * wmax + w0, wmax) for ui in u]
+        else:
+            self._w_ref = [0.0] * 6
+
+    def _motors_follow(self) -> None:
+        """One physics step of each motor's first-order lag towards its reference (exact for the step)."""
+        w, up, down = self.motor_w, self._lag_up, self._lag_down
+        for i, ref in enumerate(self._w_ref):
+            wi = w[i]
+            w[i] = wi + (ref - wi) * (up if ref > wi else down)
+
+    def _rotor_wrench(self) -> tuple[float, ...]:
         """Force and torque (world NWU, about the body CoM) of the six rotors and the frame drag.
 
         Computed in the body frame (FLU), where every rotor axis is +z: v_parallel is the z
         component of each rotor's air-relative velocity and v_perpendicular its x, y part.
         Plain float arithmetic: on 6 rotors it is several times faster than numpy calls.
         """
-        d, p = self.data, self.p
-        R = d.xmat[self._vb]  # world NWU <- body FLU, row-major 9
-        qv = d.qvel[self._vv : self._vv + 6].tolist()
-        r00, r01, r02, r10, r11, r12, r20, r21, r22 = R.tolist()
-        wn, ww, wu = (self._wind_ned * _S).tolist()
-        ax, ay, az = qv[0] - wn, qv[1] - ww, qv[2] - wu
-        wx, wy, wz = qv[3], qv[4], qv[5]
+        p = self.p
+        r00, r01, r02, r10, r11, r12, r20, r21, r22 = self._R_view.tolist()  # world NWU <- body FLU
+        qx, qy, qz, wx, wy, wz = self._qv_view.tolist()
+        wn, we, wd = self._wind_ned.tolist()
+        ax, ay, az = qx - wn, qy + we, qz + wd  # air-relative CoM-frame-origin velocity, NWU
         cx, cy, cz = self._com_tuple
         # air-relative velocity of the CoM in the body frame: R^T v + w x com
         vx = r00 * ax + r10 * ay + r20 * az + (wy * cz - wz * cy)
@@ -206,10 +224,10 @@ class SimWorld:
         fx -= k * vx
         fy -= k * vy
         fz -= k * vz
-        return np.array([
+        return (
             r00 * fx + r01 * fy + r02 * fz, r10 * fx + r11 * fy + r12 * fz, r20 * fx + r21 * fy + r22 * fz,
             r00 * tx + r01 * ty + r02 * tz, r10 * tx + r11 * ty + r12 * tz, r20 * tx + r21 * ty + r22 * tz,
-        ])
+        )
 
     @staticmethod
     def _skew(v) -> np.ndarray:
@@ -256,14 +274,8 @@ class SimWorld:
 
     # ---- reading ---------------------------------------------------------------------------
     def _kinematics(self) -> Kinematics:
-        d = self.data
-        R = d.xmat[self._vb].reshape(3, 3)
-        return Kinematics(
-            pos=d.qpos[self._vq : self._vq + 3] * _S,
-            vel=d.qvel[self._vv : self._vv + 3] * _S,
-            R=R * self._SS,
-            omega=d.qvel[self._vv + 3 : self._vv + 6] * _S,
-        )
+        v = self._qv_view * _S6
+        return Kinematics(pos=self._qp_view * _S, vel=v[:3], R=self._R_view.reshape(3, 3) * self._SS, omega=v[3:])
 
     def truth(self) -> Truth:
         k = self._kinematics()
