@@ -15,6 +15,10 @@ with lens distortion gets the pinhole image remapped through its distortion (one
 
 from __future__ import annotations
 
+import os
+import tempfile
+from pathlib import Path
+
 import numpy as np
 
 from tagland.frames import yaw_matrix
@@ -54,6 +58,41 @@ def ground_texture(seed: int, size: int = GROUND_TILE_PX, px_per_m: float = GROU
     return np.clip(g, 60, 160).astype(np.uint8)
 
 
+GROUND_TEXTURE_VERSION = 1  # bump whenever ground_texture's output changes: it names the cache files
+
+
+def _cache_dir() -> Path:
+    return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "tagland"
+
+
+def cached_ground_texture(seed: int, size: int = GROUND_TILE_PX, px_per_m: float = GROUND_PX_PER_M) -> np.ndarray:
+    """`ground_texture(seed, size, px_per_m)`, kept in the user's cache directory.
+
+    Building one takes ~0.4 s (three 1024x1024 FFTs), a large part of a short flight's run time;
+    loading it back takes ~1 ms. The file is written atomically (a temporary file renamed into
+    place) and is only a cache: unreadable, wrong-shaped or unwritable means it is rebuilt.
+    """
+    path = _cache_dir() / f"ground-v{GROUND_TEXTURE_VERSION}-{size}-{px_per_m:g}-{seed}.npy"
+    try:
+        tex = np.load(path, allow_pickle=False)
+        if tex.shape == (size, size) and tex.dtype == np.uint8:
+            return tex
+    except (OSError, ValueError, EOFError):
+        pass
+    tex = ground_texture(seed, size, px_per_m)
+    tmp = None
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
+        with os.fdopen(fd, "wb") as f:
+            np.save(f, tex, allow_pickle=False)
+        os.replace(tmp, path)
+    except OSError:  # a read-only home: build it every time
+        if tmp is not None:
+            Path(tmp).unlink(missing_ok=True)
+    return tex
+
+
 def _mips(top: np.ndarray, top_ppm: float, max_ppm: float, min_ppm: float) -> list[tuple[float, np.ndarray]]:
     """[(px_per_m, texture)] from the largest level <= max_ppm down to min_ppm, factor 2 each."""
     import cv2
@@ -91,7 +130,7 @@ class PlanarRenderer:
         # is then remapped once per frame into the distorted camera (`_lens_maps`)
         self._pin, self._maps = (camera, None) if not camera.has_distortion else _lens_maps(camera)
         self._Kinv = np.linalg.inv(self._pin.K)
-        g = ground_texture(ground_seed)
+        g = cached_ground_texture(ground_seed)
         # each level is stored as 3 x 3 tiles: shifted by whole tiles, the view stays inside the
         # texture, so warpPerspective keeps to its fast in-bounds path (BORDER_WRAP only as fallback)
         self._ground = [(ppm, np.tile(t, (3, 3))) for ppm, t in _mips(g, GROUND_PX_PER_M, GROUND_PX_PER_M, 1.0)]

@@ -8,6 +8,9 @@ order IPPE_SQUARE / `Board.corners_board` use.
 
 from __future__ import annotations
 
+import functools
+import threading
+
 import numpy as np
 
 from tagland.types import Detection
@@ -49,16 +52,13 @@ class TagDetector:
 
     def __init__(self, board: Board | None = None, decimate: float = 2.0, refine_edges: bool = True,
                  nthreads: int = 1, decode_sharpening: float = 0.25, max_hamming: int = 2) -> None:
-        from pyapriltags import Detector
-
         self.board = board
         self.family = board.family if board is not None else "tag36h11"
         self.decimate = float(decimate)
         self.refine_edges = bool(refine_edges)
         self.max_hamming = int(max_hamming)
-        self._det = Detector(families=self.family, nthreads=int(nthreads), quad_decimate=self.decimate,
-                             quad_sigma=0.0, refine_edges=int(self.refine_edges),
-                             decode_sharpening=float(decode_sharpening))
+        self._det, self._lock = _shared_detector(self.family, int(nthreads), int(self.refine_edges),
+                                                 float(decode_sharpening))
 
     @classmethod
     def from_config(cls, cfg, board: Board | None = None) -> "TagDetector":
@@ -73,8 +73,11 @@ class TagDetector:
             raise ValueError(f"detector needs a grey HxW uint8 image, got shape {img.shape}")
         if img.shape[0] < 8 or img.shape[1] < 8:
             return []
+        with self._lock:  # the C detector is shared: set this detector's decimation for the call
+            self._det.tag_detector_ptr.contents.quad_decimate = self.decimate
+            found = self._det.detect(img)
         out = []
-        for r in self._det.detect(img):
+        for r in found:
             if r.hamming > self.max_hamming:
                 continue
             if self.board is not None and not self.board.has(int(r.tag_id)):
@@ -85,6 +88,21 @@ class TagDetector:
     def detect(self, gray: np.ndarray) -> list[Detection]:
         """Detections of one grey uint8 HxW frame, sorted by id then position."""
         return sort_detections(self.detect_raw(gray))
+
+
+@functools.lru_cache(maxsize=None)
+def _shared_detector(family: str, nthreads: int, refine_edges: int, decode_sharpening: float):
+    """One pyapriltags Detector per setting, for the whole process, with the lock that guards it.
+
+    Building one costs ~60 ms (the family's decode table); a flight uses up to five decimations
+    and a batch worker flies hundreds of flights. Only quad_decimate differs between the users of
+    one detector, and it is a plain field of the C detector that every call sets.
+    """
+    from pyapriltags import Detector
+
+    det = Detector(families=family, nthreads=nthreads, quad_decimate=1.0, quad_sigma=0.0,
+                   refine_edges=refine_edges, decode_sharpening=decode_sharpening)
+    return det, threading.Lock()
 
 
 def sort_detections(dets: list[Detection]) -> list[Detection]:
