@@ -164,13 +164,31 @@ class IdleSetpoint:
 Setpoint = AttitudeSetpoint | HoldSetpoint | TakeoffSetpoint | LandSetpoint | IdleSetpoint
 
 
+class PilotState(str, Enum):
+    """The pilot's mission states (paper Figure 8; see tagland.control.mission)."""
+
+    INIT = "init"
+    TAKEOFF = "takeoff"
+    SEARCH = "search"
+    TRACK = "track"
+    LOST = "lost"
+    FINAL = "final"
+    TOUCHDOWN = "touchdown"
+    LAND = "land"
+    ABORT = "abort"
+    LANDED = "landed"
+
+    def __str__(self) -> str:  # in f-strings and logs: "track", as before it was an enum
+        return self.value
+
+
 @dataclass(frozen=True)
 class Transition:
     """A change of the pilot's state, with the reason it happened."""
 
     t: float
-    source: str
-    target: str
+    source: PilotState
+    target: PilotState
     reason: str
 
 
@@ -178,7 +196,7 @@ class Transition:
 class PilotStatus:
     """What the pilot decided at its last step, for telemetry and the HUD (not for control)."""
 
-    state: str
+    state: PilotState
     cell: tuple[int, int] | None = None
     pixel_width: float | None = None
     height_estimate_m: float | None = None

@@ -48,7 +48,7 @@ def fly(
     except FlyError as exc:
         print(f"tagland fly: stopped: {' '.join(str(exc).split())}", file=sys.stderr)
         raise typer.Exit(1) from None
-    parts = [f"tagland fly: {summary['outcome']} after {summary['flight_time_s']:.1f} s"]
+    parts = [f"tagland fly: {summary['outcome']} after {summary['wall_time_s']:.1f} s"]
     if summary.get("time_to_land_s") is not None:
         parts.append(f"{summary['time_to_land_s']:.1f} s from the tag seen at altitude to landed")
     if out:

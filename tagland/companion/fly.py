@@ -17,7 +17,6 @@ camera opens and yields a frame -> an autopilot answers and streams telemetry. T
 from __future__ import annotations
 
 import asyncio
-import json
 import sys
 import time
 from collections.abc import Callable
@@ -25,6 +24,7 @@ from pathlib import Path
 
 from tagland.config.fly import FlyConfig
 from tagland.errors import UserError
+from tagland.flight.summary import Outcome, write_summary
 from tagland.output_dir import check_out_dir, make_staging_dir, publish
 from tagland.companion.mavsdk_link import FlyError, check_connect_url
 
@@ -64,7 +64,7 @@ def fly(cfg: FlyConfig, pilot_factory: Callable | None = None, say: Callable[[st
     """Run one flight; returns the summary. UserError for bad input (before arming), FlyError for a
     flight that had to stop; KeyboardInterrupt after leaving offboard on Ctrl-C."""
     summary = asyncio.run(fly_async(cfg, pilot_factory, say))
-    if summary.get("outcome") == "interrupted":  # left offboard cleanly; the CLI exits 130
+    if summary.get("outcome") == Outcome.INTERRUPTED:  # left offboard cleanly; the CLI exits 130
         raise KeyboardInterrupt
     return summary
 
@@ -104,17 +104,18 @@ async def fly_async(cfg: FlyConfig, pilot_factory=None, say=None) -> dict:
                 summary = await loop.run()
             finally:
                 loop.finish()
-        summary.update(version=__version__, config=cfg.model_dump())
+        summary["version"] = __version__
+        summary["realtime"]["config"] = cfg.model_dump()
         if tmp is not None and (tmp / "telemetry.csv").exists():
             from tagland.companion.fly_figures import write_fly_figures
 
             write_fly_figures(tmp / "telemetry.csv", tmp)
         if tmp is not None:
-            (tmp / "summary.json").write_text(json.dumps(summary, indent=2, default=str) + "\n")
+            write_summary(tmp, summary)
             publish(tmp, out)
             tmp = None
-        if summary.get("error") and summary["outcome"] != "interrupted":
-            raise FlyError(summary["reason"])
+        if summary["realtime"]["error"] and summary["outcome"] != Outcome.INTERRUPTED:
+            raise FlyError(summary["outcome_reason"])
         return summary
     finally:
         if link is not None:

@@ -14,16 +14,20 @@ Every outcome but `landed` and `aborted` is an error for the CLI (exit status 1,
 from __future__ import annotations
 
 import asyncio
+import dataclasses
 import time
 from pathlib import Path
 
-from tagland.types import AttitudeSetpoint, FlightMode, HoldSetpoint, IdleSetpoint
-from tagland.companion.flight_log import FlightLog
 from tagland.companion.mavsdk_link import FlyError
 from tagland.companion.vision_worker import VisionWorker
 from tagland.companion.watchdog import Watchdog
+from tagland.flight.core import FlightCore
+from tagland.flight.record import Telemetry
+from tagland.flight.summary import FlightSummary, Outcome, transitions_of
+from tagland.types import AttitudeSetpoint
 
-ERROR_OUTCOMES = {"timeout", "watchdog", "link_lost", "refused", "interrupted", "camera"}
+ERROR_OUTCOMES = {Outcome.TIMEOUT, Outcome.WATCHDOG, Outcome.LINK_LOST, Outcome.REFUSED, Outcome.INTERRUPTED,
+                  Outcome.CAMERA}
 
 
 class FlightLoop:
@@ -33,11 +37,12 @@ class FlightLoop:
         self.watchdog = Watchdog(cfg.watchdog, link.level_now, link.hold_now, link.lock_out, lambda: link.last_attitude)
         self.vision = VisionWorker(source, camera, board, link.state, self.t0, cfg.decimate,
                                    on_frame=self.watchdog.feed_camera)
-        self.log = FlightLog(log_dir / "telemetry.csv") if log_dir is not None else None
+        self.log = Telemetry(log_dir / "telemetry.csv") if log_dir is not None else None
+        self.core = FlightCore(pilot, self.log)
         self.hover_from_vehicle: float | None = None
         self.steps = 0
         self.max_step_gap_s = 0.0
-        self.landed_t: float | None = None
+        self.ended_t: float | None = None
         self._announced, self._announced_t = 0, -1.0
 
     def t(self) -> float:
@@ -50,17 +55,17 @@ class FlightLoop:
         try:
             outcome, reason = await self._loop()
         except FlyError as exc:
-            outcome, reason = ("link_lost" if "link lost" in str(exc) else "refused"), str(exc)
+            outcome, reason = (Outcome.LINK_LOST if "link lost" in str(exc) else Outcome.REFUSED), str(exc)
         except asyncio.CancelledError:
             done = await self._leave(self.cfg.on_interrupt)
-            outcome, reason = "interrupted", f"interrupted: {done}"
+            outcome, reason = Outcome.INTERRUPTED, f"interrupted: {done}"
             self.say(f"tagland fly: {reason}")
             return self._summary(outcome, reason)
-        if outcome == "watchdog":
+        if outcome is Outcome.WATCHDOG:
             trip = self.watchdog.trip
             reason = (f"watchdog: {trip.reason}; level commanded {1000 * (trip.tripped_mono - trip.stalled_mono):.0f} ms "
                       f"after the last sign of life, then {trip.action}")
-        elif outcome in ("timeout", "refused", "camera"):
+        elif outcome in (Outcome.TIMEOUT, Outcome.REFUSED, Outcome.CAMERA):
             done = await self._leave("hold")
             reason = f"{reason}; {done}"
         self.say(f"tagland fly: {outcome}: {reason}")
@@ -85,51 +90,50 @@ class FlightLoop:
         except Exception as exc:  # noqa: BLE001 (the link may be gone)
             return f"could not leave offboard ({exc.__class__.__name__}: {exc})"
 
-    async def _loop(self) -> tuple[str, str]:
+    async def _loop(self) -> tuple[Outcome, str]:
         period = 1.0 / self.cfg.pilot_hz
         next_t = time.monotonic()
         last_step = None
         while True:
             if self.watchdog.trip is not None:
                 await asyncio.get_running_loop().run_in_executor(None, self.watchdog.tripped.wait, 5.0)
-                return "watchdog", ""
+                return Outcome.WATCHDOG, ""
             if self.link.link_lost.is_set():
-                return "link_lost", (f"link lost: no heartbeat from the autopilot on {self.link.url}; "
+                return Outcome.LINK_LOST, (f"link lost: no heartbeat from the autopilot on {self.link.url}; "
                                      "the vehicle's own failsafe takes over (PX4: offboard loss -> Hold)")
             if self.vision.error == "camera stream ended" and not self.watchdog.active:
-                return "camera", "camera stream ended"
+                return Outcome.CAMERA, "camera stream ended"
             now = time.monotonic()
             if last_step is not None:
                 self.max_step_gap_s = max(self.max_step_gap_s, now - last_step)
             last_step = now
             t = now - self.t0
             vs = self.link.state()
-            obs = self.vision.observation(vs)
-            sp = self.pilot.step(obs, t)
+            await self.core.step(t, vs, self._observe, self._apply)
             st = self.pilot.status
-            if not isinstance(sp, AttitudeSetpoint):
-                self.watchdog.set_active(False)  # leaving offboard: a mode command may wait for its ACK
-            await self.link.apply(sp)
             self.steps += 1
             self.watchdog.feed_pilot()
             self.watchdog.set_active(self.link.offboard_engaged)
-            if self.log is not None:
-                self.log.row(t, vs, self.link.position_ned(), obs, sp, st)
             self._announce(st)
-            if st.state == "landed" and not vs.armed:
-                self.landed_t = t
-                if any(tr.target == "abort" for tr in st.transitions):
-                    return "aborted", "pilot aborted, then the vehicle landed where it was"
-                return "landed", "pilot landed and the vehicle disarmed"
-            if st.state == "abort" and isinstance(sp, (HoldSetpoint, IdleSetpoint)) and vs.mode == FlightMode.HOLD:
-                return "aborted", st.transitions[-1].reason if st.transitions else "pilot aborted"
+            ending = self.core.ending(vs)
+            if ending is not None:
+                self.ended_t = t
+                return ending
             if t > self.cfg.max_duration_s:
-                return "timeout", f"no landing after {self.cfg.max_duration_s:g} s"
+                return Outcome.TIMEOUT, f"no landing after {self.cfg.max_duration_s:g} s"
             next_t += period
             delay = next_t - time.monotonic()
             if delay < -period:  # fell behind (a slow command): do not burst to catch up
                 next_t = time.monotonic()
             await asyncio.sleep(max(0.0, delay))
+
+    def _observe(self, vs, history):
+        return dataclasses.replace(self.vision.observation(vs), vehicle_history=history)
+
+    def _apply(self, sp):
+        if not isinstance(sp, AttitudeSetpoint):
+            self.watchdog.set_active(False)  # leaving offboard: a mode command may wait for its ACK
+        return self.link.apply(sp)
 
     def _announce(self, st) -> None:
         for tr in st.transitions:
@@ -144,35 +148,42 @@ class FlightLoop:
         if self.log is not None:
             self.log.close()
 
-    def _summary(self, outcome: str, reason: str) -> dict:
-        v, trip = self.vision, self.watchdog.trip
-        first = v.first_detection_t
-        # as the simulator counts it: from the tag being seen once the climb is over (search -> track)
-        track = next((tr.t for tr in self.pilot.status.transitions if tr.target == "track"), None)
-        return {
-            "outcome": outcome,
-            "reason": reason,
-            "error": outcome in ERROR_OUTCOMES,
-            "flight_time_s": round(self.t(), 3),
-            "first_detection_t_s": first,
-            "first_track_t_s": track,
-            "time_to_land_s": (self.landed_t - track) if self.landed_t is not None and track is not None else None,
-            "pilot_steps": self.steps,
-            "max_step_gap_s": round(self.max_step_gap_s, 4),
-            "frames": v.frames,
-            "frames_with_target": v.frames_with_target,
-            "detect_ms_mean": round(1000 * v.detect_s / v.frames, 2) if v.frames else None,
-            "detect_ms_max": round(1000 * v.detect_max_s, 2),
-            "max_frame_gap_s": round(v.max_frame_gap_s, 4),
-            "hover_thrust_from_vehicle": self.hover_from_vehicle,
-            "watchdog": None if trip is None else {
-                "reason": trip.reason, "action": trip.action,
-                "reaction_s": round(trip.tripped_mono - trip.stalled_mono, 4),
-                "t_s": round(trip.tripped_mono - self.t0, 3),
+    def _summary(self, outcome: Outcome, reason: str) -> dict:
+        v, trip, core = self.vision, self.watchdog.trip, self.core
+        end_t = self.ended_t if self.ended_t is not None else self.t()
+        td, first = core.touchdown_t, core.first_detection_s
+        return FlightSummary(
+            outcome=outcome,
+            outcome_reason=reason,
+            touchdown_time_s=_r(td),
+            first_detection_s=_r(first),
+            time_to_land_s=_r(td - first) if td is not None and first is not None else None,
+            flight_time_s=_r((td if td is not None else end_t) - (core.armed_t or 0.0)),
+            max_tilt_deg=round(core.max_tilt_deg, 2),
+            pilot=config.model_dump() if (config := getattr(self.pilot, "config", None)) is not None else None,
+            pilot_transitions=transitions_of(self.pilot.status),
+            autopilot_events=[{"t": round(m - self.t0, 3), "event": text} for m, text in self.link.events],
+            pilot_hz=self.cfg.pilot_hz,
+            wall_time_s=_r(self.t()),
+            realtime={
+                "error": outcome in ERROR_OUTCOMES,
+                "pilot_steps": self.steps,
+                "max_step_gap_s": round(self.max_step_gap_s, 4),
+                "frames": v.frames,
+                "frames_with_target": v.frames_with_target,
+                "first_frame_with_target_s": _r(v.first_detection_t),  # any time, take-off included
+                "detect_ms_mean": round(1000 * v.detect_s / v.frames, 2) if v.frames else None,
+                "detect_ms_max": round(1000 * v.detect_max_s, 2),
+                "max_frame_gap_s": round(v.max_frame_gap_s, 4),
+                "hover_thrust_from_vehicle": self.hover_from_vehicle,
+                "watchdog": None if trip is None else {
+                    "reason": trip.reason, "action": trip.action,
+                    "reaction_s": round(trip.tripped_mono - trip.stalled_mono, 4),
+                    "t_s": round(trip.tripped_mono - self.t0, 3),
+                },
             },
-            "link_events": [(round(m - self.t0, 3), text) for m, text in self.link.events],
-            "transitions": [
-                {"t": tr.t, "from": tr.source, "to": tr.target, "reason": tr.reason}
-                for tr in self.pilot.status.transitions
-            ],
-        }
+        ).to_dict()
+
+
+def _r(x, nd: int = 3):
+    return None if x is None else round(x, nd)

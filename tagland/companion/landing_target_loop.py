@@ -12,6 +12,7 @@ import time
 
 from tagland.companion.landing_target import LandingTargetSender, landing_target_fields
 from tagland.companion.vision_worker import VisionWorker
+from tagland.flight.summary import FlightSummary, Outcome
 
 
 async def run_landing_target(cfg, link, source, camera, board, say) -> dict:
@@ -24,10 +25,10 @@ async def run_landing_target(cfg, link, source, camera, board, say) -> dict:
     try:
         while True:
             if link.link_lost.is_set():
-                outcome, reason = "link_lost", f"link lost: no heartbeat from the autopilot on {link.url}"
+                outcome, reason = Outcome.LINK_LOST, f"link lost: no heartbeat from the autopilot on {link.url}"
                 break
             if vision.error == "camera stream ended":
-                outcome, reason = "camera", "camera stream ended"
+                outcome, reason = Outcome.CAMERA, "camera stream ended"
                 break
             vs = link.state()
             obs = vision.observation(vs)
@@ -43,6 +44,9 @@ async def run_landing_target(cfg, link, source, camera, board, say) -> dict:
     finally:
         vision.stop()
     say(f"tagland fly: {reason}; {sender.sent} LANDING_TARGET messages sent")
-    return {"outcome": outcome, "reason": reason, "error": outcome == "link_lost", "landing_targets_sent": sender.sent,
-            "frames": vision.frames, "frames_with_target": vision.frames_with_target,
-            "flight_time_s": round(time.monotonic() - t0, 3)}
+    wall = round(time.monotonic() - t0, 3)
+    return FlightSummary(
+        outcome=outcome, outcome_reason=reason, flight_time_s=wall, wall_time_s=wall,
+        realtime={"error": outcome == Outcome.LINK_LOST, "landing_targets_sent": sender.sent, "frames": vision.frames,
+                  "frames_with_target": vision.frames_with_target},
+    ).to_dict()

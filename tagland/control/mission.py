@@ -25,25 +25,13 @@ From every airborne state, the vehicle reporting landed or disarmed ends the fli
 from __future__ import annotations
 
 from dataclasses import dataclass
-from enum import Enum
 
 from tagland.config.pilot import PilotConfig
 from tagland.control.safety import CleanVehicle
-from tagland.types import Transition
+from tagland.types import PilotState, Transition
 
 
-class State(str, Enum):
-    INIT = "init"
-    TAKEOFF = "takeoff"
-    SEARCH = "search"
-    TRACK = "track"
-    LOST = "lost"
-    FINAL = "final"
-    TOUCHDOWN = "touchdown"
-    LAND = "land"
-    ABORT = "abort"
-    LANDED = "landed"
-
+State = PilotState  # defined in tagland.types so that PilotStatus.state is typed
 
 S = State
 LEGAL: dict[State, frozenset[State]] = {
@@ -88,7 +76,7 @@ class Mission:
     def go(self, target: State, t: float, reason: str) -> None:
         if target not in LEGAL[self.state]:  # a bug, never user input
             raise AssertionError(f"illegal transition {self.state.value} -> {target.value}")
-        self.transitions.append(Transition(t, self.state.value, target.value, reason))
+        self.transitions.append(Transition(t, self.state, target, reason))
         del self.transitions[:-_MAX_LOG]
         self.count += 1
         self.state, self.entered_t = target, t

@@ -77,7 +77,7 @@ class Pilot:
         self._vz_des: float | None = None  # downward speed asked of the vertical loop this step
         self._log: tuple = ()
         self._log_n = 0
-        self._status = PilotStatus(state=State.INIT.value)
+        self._status = PilotStatus(state=State.INIT)
 
     @property
     def status(self) -> PilotStatus:
@@ -279,7 +279,7 @@ class Pilot:
         if self._log_n != self.mission.count:  # copy the log only when it changed
             self._log, self._log_n = tuple(self.mission.transitions), self.mission.count
         self._status = PilotStatus(
-            state=state.value,
+            state=state,
             cell=self._cell if active else None,
             pixel_width=float(tgt.detection.pixel_width) if active else None,
             height_estimate_m=tgt.height_m if active else None,

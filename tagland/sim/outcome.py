@@ -20,7 +20,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from tagland.flight.summary import Outcome
 from tagland.sim.world import Truth
+from tagland.types import PilotState
 
 AIRBORNE_M = 1.0  # above this height over the ground the vehicle counts as airborne
 TIP_OVER_DEG = 70.0
@@ -29,7 +31,7 @@ CRASH_SPEED_M_S = 3.0  # touching down faster than this is a crash (a 1.5 m drop
 
 @dataclass
 class Verdict:
-    outcome: str
+    outcome: Outcome
     reason: str
 
 
@@ -46,7 +48,7 @@ class Judge:
         self.verdict: Verdict | None = None
         self.rest: dict | None = None
 
-    def update(self, tr: Truth, armed: bool, pilot_state: str, seen_tag: bool) -> Verdict | None:
+    def update(self, tr: Truth, armed: bool, pilot_state: PilotState | None, seen_tag: bool) -> Verdict | None:
         if self.verdict is not None:
             return self.verdict
         height = -tr.pos_ned[2]
@@ -58,12 +60,12 @@ class Judge:
         if self.airborne:
             self.max_tilt = max(self.max_tilt, tr.tilt_deg)
         if not all(math.isfinite(float(x)) for x in tr.pos_ned):
-            return self._end("crashed", "state became non-finite")
+            return self._end(Outcome.CRASHED, "state became non-finite")
         if tr.tilt_deg > TIP_OVER_DEG:
-            return self._end("crashed", f"tipped over ({tr.tilt_deg:.0f} deg)")
+            return self._end(Outcome.CRASHED, f"tipped over ({tr.tilt_deg:.0f} deg)")
         if self.airborne and tr.body_contact:
-            return self._end("crashed", "the body hit the " + ("deck" if tr.gear_on_deck or not tr.gear_on_ground else "ground"))
-        if pilot_state == "abort" and self.abort_t is None:
+            return self._end(Outcome.CRASHED, "the body hit the " + ("deck" if tr.gear_on_deck or not tr.gear_on_ground else "ground"))
+        if pilot_state is PilotState.ABORT and self.abort_t is None:
             self.abort_t = tr.t
         if self.airborne and contact and self.touchdown is None:
             x, y = tr.offset_in_deck_frame()
@@ -73,7 +75,7 @@ class Judge:
             }
             if tr.vel_ned[2] > CRASH_SPEED_M_S:
                 where = "deck" if tr.gear_on_deck else "ground"
-                return self._end("crashed", f"hit the {where} at {tr.vel_ned[2]:.1f} m/s")
+                return self._end(Outcome.CRASHED, f"hit the {where} at {tr.vel_ned[2]:.1f} m/s")
         if self.airborne:
             self.contact_since = (self.contact_since if self.contact_since is not None else tr.t) if contact else None
             at_rest = contact and (not armed or tr.t - self.contact_since >= self.rest_s)
@@ -81,23 +83,41 @@ class Judge:
                 x, y = tr.offset_in_deck_frame()
                 self.rest = {"t": tr.t, "on_deck": tr.gear_on_deck and not tr.gear_on_ground, "offset": math.hypot(x, y)}
                 if self.rest["on_deck"]:
-                    return self._end("landed", "at rest on the deck")
+                    return self._end(Outcome.LANDED, "at rest on the deck")
                 if self.abort_t is not None:
-                    return self._end("aborted", "pilot aborted; at rest on the ground")
-                return self._end("missed", "at rest on the ground beside the deck")
+                    return self._end(Outcome.ABORTED, "pilot aborted; at rest on the ground")
+                return self._end(Outcome.MISSED, "at rest on the ground beside the deck")
         if self.abort_t is not None and tr.t - self.abort_t >= self.abort_wait_s and not contact:
-            return self._end("aborted", "pilot aborted")
+            return self._end(Outcome.ABORTED, "pilot aborted")
         return None
 
-    def at_time_limit(self, pilot_state: str, seen_tag: bool) -> Verdict:
+    def at_time_limit(self, pilot_state: PilotState | None, seen_tag: bool) -> Verdict:
         if self.verdict is not None:
             return self.verdict
-        if self.abort_t is not None or pilot_state == "abort":
-            return self._end("aborted", "pilot aborted")
-        if seen_tag and pilot_state in ("search", "lost"):
-            return self._end("missed", f"target lost ({pilot_state}) at the time limit")
-        return self._end("timeout", f"time limit reached in state {pilot_state}")
+        if self.abort_t is not None or pilot_state is PilotState.ABORT:
+            return self._end(Outcome.ABORTED, "pilot aborted")
+        if seen_tag and pilot_state in (PilotState.SEARCH, PilotState.LOST):
+            return self._end(Outcome.MISSED, f"target lost ({pilot_state}) at the time limit")
+        return self._end(Outcome.TIMEOUT, f"time limit reached in state {pilot_state or 'unknown'}")
 
-    def _end(self, outcome: str, reason: str) -> Verdict:
+    def summary_fields(self, end_t: float) -> dict:
+        """The summary's facts from the truth (`tagland.flight.summary.FlightSummary` keys), once judged."""
+        v, td, rest = self.verdict, self.touchdown, self.rest
+        td_t = td["t"] if td else None
+        return dict(
+            outcome=v.outcome,
+            outcome_reason=v.reason,
+            landed_on_deck=v.outcome is Outcome.LANDED,
+            touchdown_offset_m=round(td["offset"], 4) if td else None,
+            touchdown_offset_deck_xy_m=[round(x, 4) for x in td["offset_xy"]] if td else None,
+            touchdown_on_deck=td["on_deck"] if td else None,
+            touchdown_vertical_speed_m_s=round(td["vertical_speed"], 3) if td else None,
+            rest_offset_m=round(rest["offset"], 4) if rest else None,
+            touchdown_time_s=round(td_t, 3) if td_t is not None else None,
+            flight_time_s=round((td_t if td_t is not None else end_t) - (self.takeoff_t or 0.0), 3),
+            max_tilt_deg=round(self.max_tilt, 2),
+        )
+
+    def _end(self, outcome: Outcome, reason: str) -> Verdict:
         self.verdict = Verdict(outcome, reason)
         return self.verdict

@@ -24,28 +24,28 @@ fig11_attitude.png, onboard.mp4 (if video).
 
 from __future__ import annotations
 
-import json
 import math
 import time
-from collections import deque
 from pathlib import Path
 from typing import Callable
 
 import numpy as np
 
 from tagland import __version__
+from tagland.flight.core import FlightCore
+from tagland.flight.record import Telemetry
+from tagland.flight.summary import FlightSummary, transitions_of, write_summary
 from tagland.output_dir import check_out_dir, discard, make_staging_dir, publish
 from tagland.sim.gimbal_camera import FRAME_RATE_HZ
 from tagland.sim.outcome import Judge
-from tagland.sim.telemetry import Telemetry
 from tagland.sim.world import SimWorld
+from tagland.types import PilotState
 
 PHYSICS_HZ = 500.0
 PILOT_PERIOD_S = 0.1
 TELEMETRY_HZ = 50.0
 JUDGE_EVERY = 5  # physics steps between outcome checks while nothing touches
-HISTORY_HZ = 50.0  # autopilot states kept for the pilot to place late frames (Observation.vehicle_history)
-HISTORY_S = 0.6
+HISTORY_HZ = 50.0  # autopilot states the core keeps for the pilot to place late frames (Observation.vehicle_history)
 
 
 def _make_detector(board):
@@ -110,8 +110,7 @@ def simulate(scenario, out_dir: Path | None = None, *, video: bool = True,
 
             telem.write_csv(tmp / "telemetry.csv")
             write_figures(telem, tmp, summary)
-            summary["files"] = sorted(p.name for p in tmp.iterdir()) + ["summary.json"]
-            (tmp / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+            write_summary(tmp, summary)
             publish(tmp, out_dir)
             tmp = None
         return summary
@@ -142,90 +141,74 @@ def _fly(sc, pcfg, Pilot, apply_setpoint, build_observation, video_dir: Path | N
     telem_every = round(1.0 / (TELEMETRY_HZ * dt))
     prog_every = round(0.5 / dt)
     n_max = math.ceil(sc.max_duration / dt)
-    sp = None
-    status = pilot.status
-    first_detection = None
+    core = FlightCore(pilot, telem, record_each_step=False)
     pilot_dets: dict[int, list] = {}
-    history: deque = deque(maxlen=round(HISTORY_S * HISTORY_HZ) + 1)
     history_every = round(1.0 / (HISTORY_HZ * dt))
+    not_yet = (PilotState.INIT, PilotState.TAKEOFF)  # Figure 8: detect once at altitude
+
+    def observe(vehicle, history):
+        kf = frames.latest_before(world.time - sc.latency)
+        dets, cap = [], None
+        if kf is not None and core.status.state not in not_yet:
+            cap = frames.poses[kf][0]
+            dets = detect(frames.image(kf), cap)
+            if sc.dropout > 0.0 and drop_rng.random() < sc.dropout:
+                dets = []
+            pilot_dets[kf] = dets
+        return build_observation(dets, vehicle, cap, camera, board, vehicle_history=history)
+
     verdict = None
     for n in range(n_max + 1):
         t = world.time
         k = frames.capture_due(t)
         if n % history_every == 0:
-            history.append(fc.state())
+            core.remember(fc.state())
         if n % pilot_every == 0:
-            kf = frames.latest_before(t - sc.latency)
-            dets, cap = [], None
-            if kf is not None and status.state not in ("init", "takeoff"):  # Figure 8: detect once at altitude
-                cap = frames.poses[kf][0]
-                dets = detect(frames.image(kf), cap)
-                if sc.dropout > 0.0 and drop_rng.random() < sc.dropout:
-                    dets = []
-                pilot_dets[kf] = dets
-                if dets and first_detection is None:
-                    first_detection = cap
-            obs = build_observation(dets, fc.state(), cap, camera, board, vehicle_history=tuple(history))
-            sp = pilot.step(obs, t)
-            status = pilot.status
-            apply_setpoint(fc, sp, t)
+            core.step(t, fc.state(), observe, lambda sp: apply_setpoint(fc, sp, t))
+        status = core.status
         if writer is not None and k is not None:
             dets = pilot_dets.get(k)
             writer.write(overlay.frame(frames.image(k), dets, k / FRAME_RATE_HZ, status, fc))
         if n % telem_every == 0 or world.in_contact or n % JUDGE_EVERY == 0:
             tr = world.truth()  # judged every contact step (touchdown is exact) and at 100 Hz
             if n % telem_every == 0:
-                telem.record(tr, fc, sp, status)
-            verdict = judge.update(tr, fc.armed, status.state, first_detection is not None)
+                core.record(tr.t, fc.state(), tr)
+            verdict = judge.update(tr, fc.armed, status.state, core.first_detection_s is not None)
             if verdict is not None:
-                telem.record(tr, fc, sp, status)
+                core.record(tr.t, fc.state(), tr)
                 break
         if progress is not None and n % prog_every == 0:
             progress(min(1.0, t / sc.max_duration))
         if n < n_max:
             world.step_physics()
     if verdict is None:
-        verdict = judge.at_time_limit(status.state, first_detection is not None)
+        verdict = judge.at_time_limit(core.status.state, core.first_detection_s is not None)
     if writer is not None:
         writer.close()
     if progress is not None:
         progress(1.0)
-    summary = _summary(sc, pcfg, world, judge, verdict, first_detection, pilot, fc)
+    summary = _summary(sc, pcfg, world, judge, core.first_detection_s, pilot, fc)
     return summary, telem
 
 
-def _summary(sc, pcfg, world, judge, verdict, first_detection, pilot, fc) -> dict:
-    td = judge.touchdown
-    td_t = td["t"] if td else None
-    on_deck = verdict.outcome == "landed"
-    return {
-        "outcome": verdict.outcome,
-        "outcome_reason": verdict.reason,
-        "landed_on_deck": on_deck,
-        "touchdown_offset_m": round(td["offset"], 4) if td else None,
-        "touchdown_offset_deck_xy_m": [round(v, 4) for v in td["offset_xy"]] if td else None,
-        "touchdown_on_deck": td["on_deck"] if td else None,
-        "touchdown_vertical_speed_m_s": round(td["vertical_speed"], 3) if td else None,
-        "rest_offset_m": round(judge.rest["offset"], 4) if judge.rest else None,
-        "touchdown_time_s": round(td_t, 3) if td_t is not None else None,
-        "first_detection_s": round(first_detection, 3) if first_detection is not None else None,
-        "time_to_land_s": round(td_t - first_detection, 3) if td_t is not None and first_detection is not None else None,
-        "flight_time_s": round((td_t if td_t is not None else world.time) - (judge.takeoff_t or 0.0), 3),
-        "max_tilt_deg": round(judge.max_tilt, 2),
-        "sim_time_s": round(world.time, 3),
-        "seed": sc.seed,
-        "scenario": sc.model_dump(),
-        "pilot": pcfg.model_dump(),
-        "pilot_transitions": [
-            {"t": round(tr.t, 3), "from": tr.source, "to": tr.target, "reason": tr.reason}
-            for tr in pilot.status.transitions
-        ],
-        "autopilot_events": [{"t": t, "event": e} for t, e in fc.events],
-        "physics_hz": PHYSICS_HZ,
-        "camera_hz": FRAME_RATE_HZ,
-        "pilot_hz": 1.0 / PILOT_PERIOD_S,
-        "version": __version__,
-    }
+def _summary(sc, pcfg, world, judge, first_detection, pilot, fc) -> dict:
+    td_t = judge.touchdown["t"] if judge.touchdown else None
+    return FlightSummary(
+        **judge.summary_fields(world.time),
+        first_detection_s=round(first_detection, 3) if first_detection is not None else None,
+        time_to_land_s=round(td_t - first_detection, 3) if td_t is not None and first_detection is not None else None,
+        sim_time_s=round(world.time, 3),
+        seed=sc.seed,
+        scenario=sc.model_dump(),
+        pilot=pcfg.model_dump(),
+        pilot_transitions=transitions_of(pilot.status),
+        autopilot_events=[{"t": t, "event": e} for t, e in fc.events],
+        physics_hz=PHYSICS_HZ,
+        camera_hz=FRAME_RATE_HZ,
+        pilot_hz=1.0 / PILOT_PERIOD_S,
+        version=__version__,
+        realtime=None,  # the lockstep simulator has no real-time loop
+    ).to_dict()
 
 
 class _Overlay:

@@ -10,7 +10,7 @@ import time
 import numpy as np
 
 from tagland.sim.mavlink.camera_stream import CameraStreamServer
-from tagland.types import AttitudeSetpoint, FlightMode, PilotStatus, TakeoffSetpoint
+from tagland.types import AttitudeSetpoint, FlightMode, PilotState, PilotStatus, TakeoffSetpoint
 
 
 class ScriptedPilot:
@@ -21,7 +21,7 @@ class ScriptedPilot:
                  stall_s: float = 2.0) -> None:
         self.alt, self.roll = alt, math.radians(roll_deg)
         self.stall_after_s, self.stall_s = stall_after_s, stall_s
-        self.status = PilotStatus(state="init")
+        self.status = PilotStatus(state=PilotState.INIT)
         self.offboard_since: float | None = None
         self.stall_started: float | None = None  # time.monotonic() when step() began to hang
 
@@ -33,11 +33,11 @@ class ScriptedPilot:
                 and t - self.offboard_since >= self.stall_after_s):
             self.stall_started = time.monotonic()
             time.sleep(self.stall_s)  # the hang: blocks the event loop, as a real bug would
-        if self.status.state in ("init", "takeoff") and not (v.armed and v.altitude_m >= self.alt - 0.2
+        if self.status.state in (PilotState.INIT, PilotState.TAKEOFF) and not (v.armed and v.altitude_m >= self.alt - 0.2
                                                               and v.mode == FlightMode.HOLD):
-            self.status = PilotStatus(state="takeoff")
+            self.status = PilotStatus(state=PilotState.TAKEOFF)
             return TakeoffSetpoint(self.alt)
-        self.status = PilotStatus(state="track")
+        self.status = PilotStatus(state=PilotState.TRACK)
         return AttitudeSetpoint(roll=self.roll, pitch=0.0, yaw=0.0, thrust=0.5)
 
 

@@ -61,16 +61,16 @@ def test_stalled_pilot_loop_is_levelled_then_held(tmp_path):
         mode = vehicle.ap.mode
     summary = json.loads((tmp_path / "fly" / "summary.json").read_text())
     assert summary["outcome"] == "watchdog"
-    assert summary["watchdog"]["action"] == "hold"
+    assert summary["realtime"]["watchdog"]["action"] == "hold"
     assert mode == FlightMode.HOLD
     stall = pilot.stall_started
     before = [r for t, r, p, m in history if t < stall and m == "offboard"]
     assert before and math.degrees(before[-1]) > 15.0  # it was really flying the 20 deg roll
     level_at = _first_level_after(history, stall)
-    print(f"\nwatchdog: level commanded {summary['watchdog']['reaction_s']:.3f} s after the last pilot step; "
+    print(f"\nwatchdog: level commanded {summary['realtime']['watchdog']['reaction_s']:.3f} s after the last pilot step; "
           f"vehicle level (<2 deg) {level_at - stall:.3f} s after the stall began")
     assert level_at is not None and level_at - stall < 0.5, f"levelled {level_at - stall:.3f} s after the stall"
-    assert 0.0 < summary["watchdog"]["reaction_s"] < 0.45
+    assert 0.0 < summary["realtime"]["watchdog"]["reaction_s"] < 0.45
     assert (tmp_path / "fly" / "telemetry.csv").read_text().count("\n") > 10
     assert (tmp_path / "fly" / "fig11_attitude.png").stat().st_size > 1000
 
@@ -139,7 +139,7 @@ def test_ctrl_c_levels_and_leaves_offboard_into_hold(tmp_path):
         assert vehicle.ap.mode == FlightMode.HOLD
         assert abs(vehicle.ap.target[0]) < 1e-6 and abs(vehicle.ap.target[1]) < 1e-6
     assert summary["outcome"] == "interrupted"
-    assert "HOLD" in summary["reason"]
+    assert "HOLD" in summary["outcome_reason"]
 
 
 def test_offboard_refused_ends_in_hold_with_one_line(tmp_path):

@@ -59,7 +59,7 @@ def test_landing_target_only(board_frame, frame):
         stop.set()
         th.join(timeout=1)
         server.close()
-    assert summary["landing_targets_sent"] >= 10 and len(got) >= 10
+    assert summary["realtime"]["landing_targets_sent"] >= 10 and len(got) >= 10
     assert calls == [] and not vehicle.ap.armed  # never armed, never commanded a mode
     m = got[-1]
     if frame == "px4":

@@ -49,7 +49,7 @@ def test_sim_mavlink_survives_the_fuzz(tmp_path):
     assert stdout == "", stdout  # nothing (pymavlink included) prints onto stdout
     summary = json.loads((out / "summary.json").read_text())
     assert (out / "telemetry.csv").stat().st_size > 0
-    report = summary["mavlink_input"]
+    report = summary["realtime"]["mavlink_input"]
     if report["internal_errors"]:
         tally.broke("sim --mavlink", str(report["internal_errors"]))
     # 387 of the inputs must be refused; UDP may drop some of a burst before the server reads them

@@ -19,6 +19,7 @@ import pytest
 from tagland.config.fly import FlyConfig
 from tagland.companion.fly import _pilot_for, fly
 from tagland.companion.mavsdk_link import FlyError
+from tagland.types import PilotState
 from tests.companion.fake_vehicle import free_udp_port
 from tests.companion.gcs_listener import GcsListener
 from tests.companion.udp_proxy import UdpProxy
@@ -86,14 +87,30 @@ def test_fly_lands_on_the_moving_deck(tmp_path):
         autopilots = {a for _, _, _, a in gcs.modes}
     fly_summary = json.loads((tmp_path / "fly" / "summary.json").read_text())
     print(f"\ne2e: sim {summary['outcome']}, offset {summary['touchdown_offset_m']}, touchdown at "
-          f"{summary['touchdown_t_s']} s; fly {fly_summary['outcome']}, time to land "
+          f"{summary['touchdown_time_s']} s; fly {fly_summary['outcome']}, time to land "
           f"{fly_summary['time_to_land_s']} s, wall {wall:.1f} s")
     assert flown.returncode == 0, flown.stderr[-2000:]
     assert summary["outcome"] == "landed" and summary["landed_on_deck"]
     assert summary["touchdown_offset_m"] < 0.5
     assert fly_summary["outcome"] == "landed"
     assert {"takeoff", "hold", "offboard"} <= modes and autopilots == {12}  # the GCS saw a PX4 fly it
-    assert summary["setpoints_received"] > 100
+    assert summary["realtime"]["setpoints_received"] > 100
+    _same_record_as_the_lockstep_simulator(tmp_path, summary, fly_summary)
+
+
+def _same_record_as_the_lockstep_simulator(tmp_path, mavlink_summary, fly_summary):
+    """The three paths write one telemetry schema and one summary schema: the same header in every
+    telemetry.csv, and no key in the real-time paths' summaries that the simulator's lacks."""
+    from tagland.config.scenario import ScenarioConfig
+    from tagland.flight.record import HEADER
+    from tagland.sim.runner import simulate
+
+    lockstep = simulate(ScenarioConfig(max_duration=2.0), tmp_path / "lockstep", video=False)
+    headers = {name: (tmp_path / name / "telemetry.csv").read_text().splitlines()[0].split(",")
+               for name in ("lockstep", "sim", "fly")}
+    assert all(h == list(HEADER) for h in headers.values()), headers
+    assert set(fly_summary) <= set(lockstep), set(fly_summary) - set(lockstep)
+    assert set(mavlink_summary) <= set(lockstep), set(mavlink_summary) - set(lockstep)
 
 
 def test_link_loss_the_simulated_vehicle_fails_safe_and_fly_exits(tmp_path):
@@ -123,7 +140,7 @@ def test_link_loss_the_simulated_vehicle_fails_safe_and_fly_exits(tmp_path):
           f"after {t_hold - t_cut:.2f} s, fly exited after {t_exit - t_cut:.2f} s (rc {flyer.returncode}): {lines}")
     assert failsafe_texts and 0.8 < failsafe_texts[0] - t_cut < 1.5  # PX4's COM_OF_LOSS_T = 1 s
     assert t_hold is not None and t_hold - t_cut < 2.5  # (PX4 heartbeats at 1 Hz)
-    assert summary["failsafes"] and summary["failsafes"][0]["action"] == "hold"
+    assert summary["realtime"]["failsafes"] and summary["realtime"]["failsafes"][0]["action"] == "hold"
     assert flyer.returncode == 1 and len(lines) == 1 and "link lost" in lines[0]
     assert "Traceback" not in err
     assert t_exit - t_cut < 10.0
@@ -142,7 +159,7 @@ class StallingPilot:
         return self.inner.status
 
     def step(self, obs, t):
-        if self.inner.status.state == "track" and self.track_since is None:
+        if self.inner.status.state is PilotState.TRACK and self.track_since is None:
             self.track_since = t
         if self.track_since is not None and self.stall_started is None and t - self.track_since >= self.after_s:
             self.stall_started = time.monotonic()
@@ -210,5 +227,5 @@ def test_ctrl_c_leaves_offboard_into_hold(tmp_path):
     assert flyer.returncode == 130
     assert "interrupted: levelled and left offboard into HOLD" in err and "Traceback" not in err
     assert t_hold is not None and t_hold - t_int < 2.5
-    assert last["mode"] == "hold" and abs(float(last["target_roll_deg"])) < 1e-6  # no stale tilt left behind
+    assert last["fc_mode"] == "hold" and abs(float(last["sp_roll_deg"])) < 1e-6  # no stale tilt left behind
     assert json.loads((tmp_path / "fly" / "summary.json").read_text())["outcome"] == "interrupted"

@@ -3,9 +3,10 @@
 from tagland.config.scenario import ScenarioConfig
 from tagland.sim.outcome import Judge
 from tagland.sim.world import SimWorld
+from tagland.types import PilotState as S
 
 
-def _judge_until(world, judge, t_end, state="track"):
+def _judge_until(world, judge, t_end, state=S.TRACK):
     while world.time < t_end:
         world.step_physics()
         v = judge.update(world.truth(), world.autopilot.armed, state, True)
@@ -20,7 +21,7 @@ def test_motor_cut_in_flight_is_a_crash():
     w.advance(6.0)
     j = Judge()
     for _ in range(10):
-        j.update(w.truth(), True, "track", True)
+        j.update(w.truth(), True, S.TRACK, True)
     w.autopilot.armed = False  # motors stop (a failure, not a command PX4 would accept)
     v = _judge_until(w, j, 12.0)
     assert v.outcome == "crashed" and "m/s" in v.reason
@@ -40,7 +41,7 @@ def test_land_on_the_ground_beside_the_deck_is_missed_with_its_offset():
 
 def test_time_limit_verdicts():
     j = Judge()
-    assert j.at_time_limit("track", True).outcome == "timeout"
-    assert Judge().at_time_limit("lost", True).outcome == "missed"
-    assert Judge().at_time_limit("search", False).outcome == "timeout"
-    assert Judge().at_time_limit("abort", True).outcome == "aborted"
+    assert j.at_time_limit(S.TRACK, True).outcome == "timeout"
+    assert Judge().at_time_limit(S.LOST, True).outcome == "missed"
+    assert Judge().at_time_limit(S.SEARCH, False).outcome == "timeout"
+    assert Judge().at_time_limit(S.ABORT, True).outcome == "aborted"

@@ -13,9 +13,7 @@ The run ends when the vehicle has flown and is disarmed on the ground or the dec
 
 from __future__ import annotations
 
-import csv
 import json
-import math
 import signal
 import sys
 import time
@@ -25,6 +23,9 @@ from pathlib import Path
 import numpy as np
 
 from tagland.errors import UserError
+from tagland.flight.record import StepRecord, Telemetry
+from tagland.flight.summary import FlightSummary, Outcome, write_summary
+from tagland.types import AttitudeSetpoint, FlightMode
 from tagland.output_dir import check_out_dir, discard, make_staging_dir, publish
 from tagland.sim.mavlink.link import parse_link_url
 from tagland.sim.mavlink.telemetry import Kinematics
@@ -33,14 +34,6 @@ CAMERA_HZ = 30.0
 LOG_HZ = 10.0
 LOOP_SLEEP_S = 0.002
 LINGER_S = 1.5  # keep serving this long after the verdict, so the companion sees the disarm
-COLUMNS = [
-    "t", "north", "east", "down", "v_north", "v_east", "v_down", "roll_deg", "pitch_deg", "yaw_deg",
-    "rover_north", "rover_east", "rover_yaw_deg", "deck_x", "deck_y", "height_above_deck", "mode", "armed",
-    "landed", "target_roll_deg", "target_pitch_deg", "target_yaw_deg", "target_thrust", "gear_on_deck",
-    "gear_on_ground",
-]
-
-
 class _Stop(Exception):
     pass
 
@@ -97,7 +90,7 @@ def serve(
     tmp = None
     if out is not None:  # every input checked: now a hidden temp dir next to the output
         tmp = make_staging_dir(out)
-    rows: list[list] = []
+    telem = Telemetry()
     say(
         f"tagland sim: serving a PX4 vehicle on {link}" + (f", GCS on {gcs}" if gcs else "")
         + (f", camera at {camera.url}" if camera else "") + "; waiting for a companion (Ctrl-C to stop)"
@@ -125,11 +118,11 @@ def serve(
             server.step(t)
             vs = ap.state()
             tr = world.truth()
-            if vs.mode.value == "offboard" and offboard_t is None:
+            if vs.mode is FlightMode.OFFBOARD and offboard_t is None:
                 offboard_t = t
             had_touchdown = judge.touchdown is not None
             if verdict is None:
-                verdict = judge.update(tr, vs.armed, "unknown", False)
+                verdict = judge.update(tr, vs.armed, None, False)
                 if verdict is not None:
                     ended_at = t
                     say(f"tagland sim: {verdict.outcome} ({verdict.reason}) at t={t:.1f} s")
@@ -141,16 +134,16 @@ def serve(
                 camera.publish(world.render_camera(rng))
                 next_frame = max(next_frame + 1.0 / CAMERA_HZ, t)
             if t >= next_log:
-                rows.append(_row(tr, vs, ap))
+                telem.record(StepRecord(t, vs, _received_target(ap), truth=tr))
                 next_log += 1.0 / LOG_HZ
             if ended_at is not None and t - ended_at > LINGER_S:  # let the companion see the end
                 break
             if t >= scenario.max_duration:
-                verdict = verdict or judge.at_time_limit("unknown", False)
+                verdict = verdict or judge.at_time_limit(None, False)
                 break
             time.sleep(LOOP_SLEEP_S)
     except (KeyboardInterrupt, _Stop):
-        verdict = verdict or Verdict("interrupted", "stopped by Ctrl-C / SIGTERM")
+        verdict = verdict or Verdict(Outcome.INTERRUPTED, "stopped by Ctrl-C / SIGTERM")
     except BaseException:
         if tmp is not None:  # a failure of ours: leave nothing half-written
             discard(tmp)
@@ -163,31 +156,34 @@ def serve(
             camera.close()
     wall = time.monotonic() - t_wall0
     td = judge.touchdown
-    summary = {
-        "outcome": verdict.outcome,
-        "reason": verdict.reason,
-        "landed_on_deck": verdict.outcome == "landed",
-        "touchdown_offset_m": td["offset"] if td else None,
-        "touchdown_t_s": td["t"] if td else None,
-        "offboard_to_touchdown_s": (td["t"] - offboard_t) if td and offboard_t is not None else None,
-        "max_tilt_deg": judge.max_tilt,
-        "sim_time_s": world.time,
-        "wall_time_s": wall,
-        "real_time_factor": world.time / wall if wall > 0 else None,
-        "max_loop_gap_s": max_gap,  # longest wall time between two turns of the real-time loop
-        "loop_stalls": stalls,  # (sim time, gap s) of turns more than 0.2 s apart
-        "failsafes": [{"t": f.t, "reason": f.reason, "action": f.action.value} for f in server.failsafes],
-        "setpoints_received": server.attitude_targets,
-        **server.input_report(),
-        "mavlink_url": str(link),
-        "gcs_url": str(gcs) if gcs else None,
-        "camera_url": camera.url if camera else None,
-        "seed": scenario.seed,
-        "scenario": scenario.model_dump(),
-        "version": __version__,
-    }
+    judge.verdict = judge.verdict or verdict  # an interruption is the verdict
+    summary = FlightSummary(
+        **judge.summary_fields(world.time),
+        first_detection_s=None,  # the pilot (and its camera) run in the companion
+        time_to_land_s=None,
+        sim_time_s=round(world.time, 3),
+        seed=scenario.seed,
+        scenario=scenario.model_dump(),
+        autopilot_events=[{"t": round(t, 3), "event": e} for t, e in getattr(ap, "events", [])],
+        version=__version__,
+        wall_time_s=round(wall, 3),
+        real_time_factor=round(world.time / wall, 2) if wall > 0 else None,
+        realtime={
+            "offboard_to_touchdown_s": round(td["t"] - offboard_t, 3) if td and offboard_t is not None else None,
+            "max_loop_gap_s": round(max_gap, 4),  # longest wall time between two turns of the real-time loop
+            "loop_stalls": stalls,  # (sim time, gap s) of turns more than 0.2 s apart
+            "failsafes": [{"t": f.t, "reason": f.reason, "action": f.action.value} for f in server.failsafes],
+            "setpoints_received": server.attitude_targets,
+            **server.input_report(),
+            "mavlink_url": str(link),
+            "gcs_url": str(gcs) if gcs else None,
+            "camera_url": camera.url if camera else None,
+        },
+    ).to_dict()
     if tmp is not None:
-        _write(tmp, summary, rows, out)
+        telem.write_csv(tmp / "telemetry.csv")
+        write_summary(tmp, summary)
+        publish(tmp, out)
     return summary
 
 
@@ -197,26 +193,10 @@ def _main_thread() -> bool:
     return threading.current_thread() is threading.main_thread()
 
 
-def _row(tr, vs, ap) -> list:
-    tgt = getattr(ap, "_target", None) or (math.nan,) * 4
-    dx, dy = tr.offset_in_deck_frame()
-    deg = math.degrees
-    return [
-        round(tr.t, 4), *(round(float(v), 4) for v in tr.pos_ned), *(round(float(v), 4) for v in tr.vel_ned),
-        *(round(deg(a), 3) for a in tr.euler), round(tr.rover.north, 4), round(tr.rover.east, 4),
-        round(deg(tr.rover.yaw), 3), round(dx, 4), round(dy, 4), round(tr.height_above_deck, 4), vs.mode.value,
-        int(vs.armed), int(vs.landed), round(deg(tgt[0]), 3), round(deg(tgt[1]), 3), round(deg(tgt[2]), 3),
-        round(tgt[3], 4), int(tr.gear_on_deck), int(tr.gear_on_ground),
-    ]
-
-
-def _write(tmp: Path, summary: dict, rows: list, out: Path) -> None:
-    with open(tmp / "telemetry.csv", "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(COLUMNS)
-        w.writerows(rows)
-    (tmp / "summary.json").write_text(json.dumps(summary, indent=2, default=str) + "\n")
-    publish(tmp, out)
+def _received_target(ap) -> AttitudeSetpoint | None:
+    """The attitude target the vehicle last received over MAVLink (its telemetry's setpoint)."""
+    tgt = getattr(ap, "_target", None)
+    return AttitudeSetpoint(*tgt) if tgt is not None else None
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -242,7 +222,7 @@ def main(argv: list[str] | None = None) -> int:
     except UserError as exc:
         print(f"tagland: error: {exc}", file=sys.stderr)
         return 2
-    print(json.dumps({k: s[k] for k in ("outcome", "reason", "landed_on_deck", "touchdown_offset_m", "sim_time_s")}))
+    print(json.dumps({k: s[k] for k in ("outcome", "outcome_reason", "landed_on_deck", "touchdown_offset_m", "sim_time_s")}))
     return 0
 
 
