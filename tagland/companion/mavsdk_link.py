@@ -18,17 +18,18 @@ plugin instance at 20 Hz, so a second instance would keep re-sending a stale att
 from __future__ import annotations
 
 import asyncio
+import dataclasses
 import math
 import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 
 from tagland.errors import UserError
+from tagland.flight.autopilot import mode_command
 from tagland.types import (
     AttitudeSetpoint,
     FlightMode,
     HoldSetpoint,
-    IdleSetpoint,
     LandSetpoint,
     Setpoint,
     TakeoffSetpoint,
@@ -74,8 +75,7 @@ class MavsdkLink:
         self.connected = True
         self.link_lost = asyncio.Event()
         self.events: list[tuple[float, str]] = []  # (monotonic, text) for the log
-        self._v = dict(roll=0.0, pitch=0.0, yaw=0.0, vel=(0.0, 0.0, 0.0), alt=0.0, armed=False, landed=True,
-                       mode=FlightMode.UNKNOWN, north=0.0, east=0.0, down=0.0)
+        self._vs = VehicleState()  # the latest of every stream; time_s: stamped by the caller on its clock
         self._seen: set[str] = set()
         self._tasks: list[asyncio.Task] = []
 
@@ -112,28 +112,25 @@ class MavsdkLink:
             await asyncio.sleep(0.02)
 
     def _start_streams(self) -> None:
-        tel, v = self.telemetry, self._v
+        tel = self.telemetry
+
+        def put(**kw):
+            self._vs = dataclasses.replace(self._vs, **kw)
 
         def att(e):
-            v.update(roll=math.radians(e.roll_deg), pitch=math.radians(e.pitch_deg), yaw=math.radians(e.yaw_deg))
+            put(roll=math.radians(e.roll_deg), pitch=math.radians(e.pitch_deg), yaw=math.radians(e.yaw_deg))
 
-        def pos(p):
-            v.update(alt=p.relative_altitude_m)
-
-        def vel(x):
-            v.update(vel=(x.north_m_s, x.east_m_s, x.down_m_s))
-
-        def pv(x):
-            v.update(north=x.position.north_m, east=x.position.east_m, down=x.position.down_m)
+        def local(x):
+            put(position_ned=(x.position.north_m, x.position.east_m, x.position.down_m))
 
         streams = {
             "attitude": (tel.subscribe_attitude_euler, att),
-            "position": (tel.subscribe_position, pos),
-            "velocity": (tel.subscribe_velocity_ned, vel),
-            "local": (tel.subscribe_position_velocity_ned, pv),
-            "armed": (tel.subscribe_armed, lambda a: v.update(armed=bool(a))),
-            "landed": (tel.subscribe_landed_state, lambda s: v.update(landed=s.name == "ON_GROUND")),
-            "mode": (tel.subscribe_flight_mode, lambda fm: v.update(mode=mode_of(fm))),
+            "position": (tel.subscribe_position, lambda p: put(altitude_m=p.relative_altitude_m)),
+            "velocity": (tel.subscribe_velocity_ned, lambda x: put(velocity_ned=(x.north_m_s, x.east_m_s, x.down_m_s))),
+            "local": (tel.subscribe_position_velocity_ned, local),
+            "armed": (tel.subscribe_armed, lambda a: put(armed=bool(a))),
+            "landed": (tel.subscribe_landed_state, lambda s: put(landed=s.name == "ON_GROUND")),
+            "mode": (tel.subscribe_flight_mode, lambda fm: put(mode=mode_of(fm))),
         }
         for name, (sub, fn) in streams.items():
             self._tasks.append(asyncio.ensure_future(self._consume(name, sub(), fn)))
@@ -154,14 +151,10 @@ class MavsdkLink:
     # ---- state ------------------------------------------------------------------------------
 
     def state(self) -> VehicleState:
-        v = self._v
-        return VehicleState(roll=v["roll"], pitch=v["pitch"], yaw=v["yaw"], velocity_ned=v["vel"],
-                            altitude_m=v["alt"], armed=v["armed"], landed=v["landed"], mode=v["mode"],
-                            position_ned=(v["north"], v["east"], v["down"]))  # time_s: stamped by the caller on its clock
+        return self._vs
 
     def position_ned(self) -> tuple[float, float, float]:
-        v = self._v
-        return (v["north"], v["east"], v["down"])
+        return self._vs.position_ned
 
     async def hover_thrust(self) -> float | None:
         """PX4's MPC_THR_HOVER, if the vehicle has it (seeds the pilot's vertical-speed loop)."""
@@ -184,27 +177,22 @@ class MavsdkLink:
         if self._locked_out:
             return
         vs = self.state()
+        command = mode_command(sp, vs, self._last_mode_cmd)  # the same rule as the simulator's path
         try:
-            match sp:
-                case AttitudeSetpoint():
-                    await self._attitude(sp, vs)
-                case TakeoffSetpoint(altitude_m=alt):
-                    if self._last_mode_cmd is not TakeoffSetpoint and vs.mode != FlightMode.TAKEOFF:
-                        await self.action.set_takeoff_altitude(float(alt))
-                        if not vs.armed:
-                            await self.action.arm()
-                        await self.action.takeoff()
-                        self._mode_cmd(TakeoffSetpoint)
-                case HoldSetpoint():
-                    if vs.mode != FlightMode.HOLD and self._last_mode_cmd is not HoldSetpoint:
-                        await self._call(self._hold_blocking)
-                        self._mode_cmd(HoldSetpoint)
-                case LandSetpoint():
-                    if vs.armed and vs.mode != FlightMode.LAND and self._last_mode_cmd is not LandSetpoint:
-                        await self.action.land()
-                        self._mode_cmd(LandSetpoint)
-                case IdleSetpoint():
-                    pass
+            if isinstance(sp, AttitudeSetpoint):
+                await self._attitude(sp, vs, start_offboard=command is AttitudeSetpoint)
+            elif command is TakeoffSetpoint:
+                await self.action.set_takeoff_altitude(float(sp.altitude_m))
+                if not vs.armed:
+                    await self.action.arm()
+                await self.action.takeoff()
+                self._mode_cmd(TakeoffSetpoint)
+            elif command is HoldSetpoint:
+                await self._call(self._hold_blocking)
+                self._mode_cmd(HoldSetpoint)
+            elif command is LandSetpoint:
+                await self.action.land()
+                self._mode_cmd(LandSetpoint)
         except ActionError as exc:
             raise FlyError(f"PX4 refused {type(sp).__name__.removesuffix('Setpoint').lower()}: {exc.result.name}") from None
         except OffboardError as exc:
@@ -216,11 +204,11 @@ class MavsdkLink:
         self._seen_offboard = False
         self.events.append((time.monotonic(), f"commanded {kind.__name__.removesuffix('Setpoint').lower()}"))
 
-    async def _attitude(self, sp: AttitudeSetpoint, vs: VehicleState) -> None:
+    async def _attitude(self, sp: AttitudeSetpoint, vs: VehicleState, start_offboard: bool) -> None:
         from mavsdk.plugins.offboard import OffboardError, OffboardResult
 
         await self._call(self._set_attitude_blocking, sp)
-        if vs.mode == FlightMode.OFFBOARD:
+        if not start_offboard:  # already in OFFBOARD
             self._seen_offboard = True
             return
         if self._seen_offboard:  # we were in OFFBOARD and PX4 left it without being asked

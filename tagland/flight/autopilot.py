@@ -21,7 +21,6 @@ from tagland.types import (
     AttitudeSetpoint,
     FlightMode,
     HoldSetpoint,
-    IdleSetpoint,
     LandSetpoint,
     Setpoint,
     TakeoffSetpoint,
@@ -47,27 +46,41 @@ class Autopilot(Protocol):
     def start_offboard(self) -> bool: ...
 
 
-def apply_setpoint(autopilot: Autopilot, setpoint: Setpoint, t: float) -> None:
-    """Send one pilot setpoint to an in-process autopilot (the simulator's path).
+def mode_command(setpoint: Setpoint, vs: VehicleState, last_commanded: type | None = None) -> type | None:
+    """The one setpoint -> mode rule: which mode command this setpoint needs now, if any.
 
-    Mode commands are sent only on change, as a companion computer would.
+    Returns the setpoint's class when its mode must be commanded (AttitudeSetpoint: start
+    OFFBOARD; the attitude itself is streamed every step regardless), None when the vehicle is
+    already there. Mode commands are sent only on change, as a companion computer would;
+    `last_commanded` (the class of the last mode command sent) covers a link whose reported mode
+    lags the command (MAVLink: the next heartbeat); an in-process autopilot reports it at once.
     """
-    vs = autopilot.state()
     match setpoint:
-        case AttitudeSetpoint(roll=r, pitch=p, yaw=y, thrust=th):
-            autopilot.set_attitude_target(r, p, y, th, t)
-            if vs.mode is not FlightMode.OFFBOARD:
-                autopilot.start_offboard()
-        case TakeoffSetpoint(altitude_m=alt):
+        case AttitudeSetpoint():
+            return AttitudeSetpoint if vs.mode is not FlightMode.OFFBOARD else None
+        case TakeoffSetpoint():
             # a take-off that finished hands over to HOLD in the air: do not start it again
             airborne_holding = vs.armed and not vs.landed and vs.mode is FlightMode.HOLD
-            if vs.mode is not FlightMode.TAKEOFF and not airborne_holding:
-                autopilot.takeoff(alt)
+            done = vs.mode is FlightMode.TAKEOFF or airborne_holding or last_commanded is TakeoffSetpoint
+            return None if done else TakeoffSetpoint
         case HoldSetpoint():
-            if vs.mode is not FlightMode.HOLD:
-                autopilot.hold()
+            return None if vs.mode is FlightMode.HOLD or last_commanded is HoldSetpoint else HoldSetpoint
         case LandSetpoint():
-            if vs.mode is not FlightMode.LAND and vs.armed:
-                autopilot.land()
-        case IdleSetpoint():
-            pass
+            done = not vs.armed or vs.mode is FlightMode.LAND or last_commanded is LandSetpoint
+            return None if done else LandSetpoint
+    return None
+
+
+def apply_setpoint(autopilot: Autopilot, setpoint: Setpoint, t: float) -> None:
+    """Send one pilot setpoint to an in-process autopilot (the simulator's path)."""
+    if isinstance(setpoint, AttitudeSetpoint):
+        autopilot.set_attitude_target(setpoint.roll, setpoint.pitch, setpoint.yaw, setpoint.thrust, t)
+    command = mode_command(setpoint, autopilot.state())
+    if command is AttitudeSetpoint:
+        autopilot.start_offboard()
+    elif command is TakeoffSetpoint:
+        autopilot.takeoff(setpoint.altitude_m)
+    elif command is HoldSetpoint:
+        autopilot.hold()
+    elif command is LandSetpoint:
+        autopilot.land()

@@ -48,6 +48,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from tagland.flight.failsafe import offboard_lost, setpoint_overdue
 from tagland.frames import R_to_euler, cross, euler_to_R
 from tagland.sim.hexacopter import HexacopterParams
 from tagland.sim.px4_params import FlightControllerParams
@@ -190,7 +191,7 @@ class FlightController:
         self._target_t = t
 
     def start_offboard(self) -> bool:
-        if not self.armed or self._target is None or self.now - self._target_t > self.c.offboard_loss_timeout:
+        if not self.armed or self._target is None or setpoint_overdue(self._target_t, self.now, self.c.offboard_loss_timeout):
             return False
         self._set_mode(FlightMode.OFFBOARD)
         return True
@@ -214,7 +215,7 @@ class FlightController:
             self._collective = 0.0
             self._pos_due = 0.0
             return [0.0] * 6
-        if self.mode == FlightMode.OFFBOARD and t - self._target_t > self.c.offboard_loss_timeout:
+        if offboard_lost(self.mode, self._target_t, t, self.c.offboard_loss_timeout):
             self._log("offboard lost")
             self.land() if self.c.offboard_loss_action == "land" else self._enter_hold()
 

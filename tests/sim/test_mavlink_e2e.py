@@ -194,7 +194,7 @@ def test_stalled_pilot_loop_the_watchdog_levels_the_vehicle(tmp_path):
                     None)
     fs = json.loads((tmp_path / "fly" / "summary.json").read_text())
     print(f"\nstall: tilt before {math.degrees(max(before)):.1f} deg; level command "
-          f"{fs['watchdog']['reaction_s']:.3f} s after the last step; level (<2 deg) "
+          f"{fs['realtime']['watchdog']['reaction_s']:.3f} s after the last step; level (<2 deg) "
           f"{level_at - stall:.3f} s after the stall began; HOLD {t_hold - stall:.2f} s")
     assert math.degrees(max(before)) > 3.0  # it was really tilted when the pilot hung
     assert level_at is not None and level_at - stall < 0.5

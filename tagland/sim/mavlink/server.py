@@ -27,6 +27,7 @@ from tagland.sim.mavlink.link import Link, LinkUrl, open_link
 from tagland.sim.mavlink.telemetry import Kinematics, publish_streams, send_autopilot_version, send_home
 from tagland.types import FlightMode
 from tagland.flight.autopilot import Autopilot
+from tagland.flight.failsafe import offboard_lost
 
 __all__ = ["Kinematics", "MavlinkServer", "FailsafeEvent"]
 
@@ -139,8 +140,7 @@ class MavlinkServer:
         setpoints were overdue is reported as the same failsafe."""
         mode = self.autopilot.state().mode
         timeout = self.params["COM_OF_LOSS_T"][0]
-        overdue = self.last_target_t is None or t - self.last_target_t > timeout
-        if mode == FlightMode.OFFBOARD and overdue:
+        if offboard_lost(mode, self.last_target_t, t, timeout):
             action = OBL_ACTIONS.get(int(self.params["COM_OBL_RC_ACT"][0]), FlightMode.HOLD)
             (self.autopilot.land if action == FlightMode.LAND else self.autopilot.hold)()
             self._failsafe(t, timeout, action)
