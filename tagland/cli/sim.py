@@ -17,6 +17,9 @@ from typing import Any, Optional
 import typer
 
 
+DEFAULT_GCS_URL = "udp://127.0.0.1:14550"  # where PX4 SITL sends its GCS link (QGroundControl listens there)
+
+
 def register(app: typer.Typer) -> None:
     app.command("sim")(sim)
 
@@ -47,7 +50,7 @@ def sim(
     out: Optional[Path] = typer.Option(None, "--out", metavar="DIR", help="Output directory [default: runs/<timestamp>]."),
     scenario: Optional[Path] = typer.Option(None, "--scenario", metavar="FILE.toml", help="Scenario file with the same keys."),
     mavlink: Optional[str] = typer.Option(None, "--mavlink", metavar="URL", help="Serve the simulator in real time as a PX4 MAVLink vehicle at URL."),
-    gcs: Optional[str] = typer.Option(None, "--gcs", metavar="URL", help="With --mavlink: second link for a ground station (e.g. udp://127.0.0.1:14550)."),
+    gcs: Optional[str] = typer.Option(None, "--gcs", metavar="URL", help="With --mavlink: the ground-station link, or none [default: udp://127.0.0.1:14550, as PX4 SITL]."),
     camera_url: Optional[str] = typer.Option(None, "--camera-url", metavar="URL", help="With --mavlink: stream the onboard camera at URL (MJPEG over HTTP)."),
 ) -> int:
     """Fly the paper's scenario end to end: take off, find the board on the moving rover, land on it.
@@ -71,6 +74,7 @@ def sim(
     if mavlink:
         from tagland.sim.mavlink.vehicle import serve
 
+        gcs = DEFAULT_GCS_URL if gcs is None else (None if gcs.strip().lower() == "none" else gcs)
         summary = serve(sc, mavlink_url=mavlink, gcs_url=gcs, camera_url=camera_url, out_dir=out)
         typer.echo(f"tagland sim --mavlink: {summary.get('outcome', 'done')}", err=True)
         return 0

@@ -4,8 +4,10 @@ What MAVSDK, QGroundControl and MAVProxy need from a PX4 vehicle, and nothing mo
 HEARTBEAT (MAV_AUTOPILOT_PX4, compid 1, PX4 custom-mode encoding), SYS_STATUS,
 EXTENDED_SYS_STATE, GLOBAL_POSITION_INT, LOCAL_POSITION_NED, ATTITUDE, GPS_RAW_INT,
 HOME_POSITION, AUTOPILOT_VERSION, COMMAND_ACK for COMMAND_LONG/COMMAND_INT (arm/disarm,
-takeoff, land, do_set_mode, message intervals/requests), the parameter protocol (for
-MIS_TAKEOFF_ALT, COM_OF_LOSS_T, COM_OBL_RC_ACT), SET_ATTITUDE_TARGET while offboard, and
+takeoff, land, do_set_mode, message intervals/requests), the parameter protocol (settable
+MIS_TAKEOFF_ALT, COM_OF_LOSS_T, COM_OBL_RC_ACT, MPC_THR_HOVER; the autopilot's own tuning
+read-only under PX4's names, see `px4_param_table`), MAVLink FTP answered with a NAK (`ftp`: no
+files, so clients fall back to the parameter protocol at once), SET_ATTITUDE_TARGET while offboard, and
 PX4's offboard-loss failsafe: in OFFBOARD, no SET_ATTITUDE_TARGET for COM_OF_LOSS_T seconds
 switches to the COM_OBL_RC_ACT action (Hold by default here: PX4's default "Position" needs
 RC, which a companion-only vehicle does not have, so PX4 falls back to Hold) and says so in a
@@ -21,8 +23,9 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from tagland.sim.mavlink import px4_modes
+from tagland.sim.mavlink import ftp, px4_modes
 from tagland.sim.mavlink.decode import Accepted, Rejected
+from tagland.sim.mavlink.px4_param_table import PARAM_INT32, autopilot_params, settable_params
 from tagland.sim.mavlink.link import Link, LinkUrl, open_link
 from tagland.sim.mavlink.telemetry import Kinematics, publish_streams, send_autopilot_version, send_home
 from tagland.types import FlightMode
@@ -45,7 +48,6 @@ MSG_IDS = {
     0: "HEARTBEAT", 1: "SYS_STATUS", 24: "GPS_RAW_INT", 30: "ATTITUDE", 32: "LOCAL_POSITION_NED",
     33: "GLOBAL_POSITION_INT", 141: "ALTITUDE", 242: "HOME_POSITION", 245: "EXTENDED_SYS_STATE",
 }
-PARAM_REAL32, PARAM_INT32 = 9, 6
 # COM_OBL_RC_ACT values PX4 defines -> what this vehicle can do
 OBL_ACTIONS = {0: FlightMode.HOLD, 4: FlightMode.LAND, 5: FlightMode.HOLD}
 
@@ -71,14 +73,10 @@ class MavlinkServer:
         self.autopilot = autopilot
         self.kinematics = kinematics
         self.home = home  # latitude deg, longitude deg, AMSL m (PX4 SITL's default home)
-        # PX4 parameters the clients read/write. PX4 defaults: MIS_TAKEOFF_ALT 2.5 m, COM_OF_LOSS_T 1 s.
-        self.params: dict[str, tuple[float, int]] = {
-            "MIS_TAKEOFF_ALT": (float(takeoff_altitude_m), PARAM_REAL32),
-            "COM_OF_LOSS_T": (float(offboard_loss_timeout_s), PARAM_REAL32),
-            "COM_OBL_RC_ACT": (0.0, PARAM_INT32),
-            # the autopilot's hover thrust, so a companion can seed its vertical-speed loop as on PX4
-            "MPC_THR_HOVER": (float(getattr(autopilot, "hover", 0.5)), PARAM_REAL32),
-        }
+        # PX4 parameters under PX4's names: a few a client may set, the autopilot's tuning read-only
+        self.params: dict[str, tuple[float, int]] = settable_params(autopilot, takeoff_altitude_m, offboard_loss_timeout_s)
+        self.read_only = autopilot_params(autopilot)
+        self.params.update(self.read_only)
         self.links: list[Link] = [open_link("--mavlink", mavlink_url)]
         if gcs_url is not None:
             self.links.append(open_link("--gcs", gcs_url))
@@ -197,8 +195,15 @@ class MavlinkServer:
             for name in self.params:
                 self._send_param(link, name)
         elif kind == "PARAM_SET":  # checked at the boundary: a known name, a value in its range
-            self.params[msg.param_id] = (param_value, self.params[msg.param_id][1])
+            if msg.param_id in self.read_only:
+                self.say(f"{msg.param_id} is read-only in the simulator")
+            else:
+                self.params[msg.param_id] = (param_value, self.params[msg.param_id][1])
             self._send_param(link, msg.param_id)
+        elif kind == "FILE_TRANSFER_PROTOCOL":  # no files: NAK at once, so clients use the param protocol
+            answer = ftp.reply(msg.payload) if msg.target_system in (0, 1) else None
+            if answer is not None:
+                link.mav.file_transfer_protocol_send(0, msg.get_srcSystem(), msg.get_srcComponent(), list(answer))
         elif kind == "MISSION_REQUEST_LIST":  # QGC/MAVProxy download missions on connect: there are none
             link.mav.mission_count_send(msg.get_srcSystem(), msg.get_srcComponent(), 0,
                                         getattr(msg, "mission_type", 0))

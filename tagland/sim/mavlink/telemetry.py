@@ -11,9 +11,14 @@ from tagland.types import FlightMode, VehicleState
 
 EARTH_RADIUS_M = 6378137.0
 LANDED_ON_GROUND, LANDED_IN_AIR, LANDED_TAKEOFF, LANDED_LANDING = 1, 2, 3, 4
-# SYS_STATUS sensor bits PX4 reports for a healthy multirotor with GPS:
-# gyro, accel, mag, baro, GPS, angular rate, attitude, yaw position, z/altitude, xy position, motors
-_SENSORS = 0x1 | 0x2 | 0x4 | 0x8 | 0x20 | 0x400 | 0x800 | 0x1000 | 0x2000 | 0x4000 | 0x8000 | 0x200000
+# SYS_STATUS sensors (MAV_SYS_STATUS_SENSOR) the simulated vehicle has: an IMU (3D gyro, 3D accel),
+# a position estimate (reported as GPS), the attitude estimate (AHRS), the control loops (angular
+# rate, attitude, yaw, altitude, position) and the motor outputs. No magnetometer, barometer,
+# battery, RC or fence: those are not claimed. The geofence bit is healthy (not present, never
+# breached): ground stations read its health alone and announce "fence breach" when it is clear.
+SENSORS_PRESENT = 0x1 | 0x2 | 0x20 | 0x400 | 0x800 | 0x1000 | 0x2000 | 0x4000 | 0x8000 | 0x200000
+GEOFENCE = 0x100000
+SENSORS_HEALTH = SENSORS_PRESENT | GEOFENCE
 
 
 @dataclass(frozen=True)
@@ -74,7 +79,8 @@ def publish_streams(link: Link, t: float, vs: VehicleState, kin: Kinematics, hom
             13, 12, px4_modes.base_mode(vs.mode, vs.armed), px4_modes.encode_custom_mode(vs.mode), status
         )  # MAV_TYPE_HEXAROTOR, MAV_AUTOPILOT_PX4
     if link.due("SYS_STATUS", t):
-        mav.sys_status_send(_SENSORS, _SENSORS, _SENSORS, 200, 16200, 1000, 90, 0, 0, 0, 0, 0, 0)
+        # load 20 %; no battery: voltage UINT16_MAX, current -1, remaining -1 (MAVLink's "unknown")
+        mav.sys_status_send(SENSORS_PRESENT, SENSORS_PRESENT, SENSORS_HEALTH, 200, 65535, -1, -1, 0, 0, 0, 0, 0, 0)
     if link.due("EXTENDED_SYS_STATE", t):
         mav.extended_sys_state_send(0, landed_state(vs))
     if link.due("ATTITUDE", t):
