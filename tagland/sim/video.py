@@ -1,4 +1,10 @@
-"""The onboard video: H.264 (libx264, yuv420p, +faststart) through PyAV, one frame per camera frame."""
+"""The onboard video: H.264 (libx264, yuv420p, +faststart) through PyAV, one frame per camera frame.
+
+Encoding is most of what a run with video costs, so the encoder is set for it: x264's `superfast`
+preset (about half the CPU of `veryfast` per 640x480 frame, files ~10 % larger at the same CRF),
+and frames converted to yuv420p (BT.601, limited range, as swscale would) by OpenCV before they
+reach PyAV.
+"""
 
 from __future__ import annotations
 
@@ -7,9 +13,12 @@ from pathlib import Path
 
 import numpy as np
 
+PRESET = "superfast"
+CRF = 23
+
 
 class VideoWriter:
-    def __init__(self, path: Path, width: int, height: int, fps: float = 30.0, crf: int = 23):
+    def __init__(self, path: Path, width: int, height: int, fps: float = 30.0, crf: int = CRF, preset: str = PRESET):
         import av
 
         self._av = av
@@ -17,12 +26,17 @@ class VideoWriter:
         self.stream = self.container.add_stream("libx264", rate=Fraction(round(fps * 1000), 1000))
         self.stream.width, self.stream.height = width, height
         self.stream.pix_fmt = "yuv420p"
-        self.stream.options = {"crf": str(crf), "preset": "veryfast"}
+        self.stream.options = {"crf": str(crf), "preset": preset}
         self.frames = 0
 
     def write(self, bgr: np.ndarray) -> None:
-        frame = self._av.VideoFrame.from_ndarray(np.ascontiguousarray(bgr), format="bgr24")
-        for packet in self.stream.encode(frame):
+        """One BGR (H, W, 3) or grey (H, W) uint8 frame."""
+        import cv2
+
+        if bgr.ndim == 2:
+            bgr = cv2.cvtColor(bgr, cv2.COLOR_GRAY2BGR)
+        yuv = cv2.cvtColor(np.ascontiguousarray(bgr), cv2.COLOR_BGR2YUV_I420)
+        for packet in self.stream.encode(self._av.VideoFrame.from_ndarray(yuv, format="yuv420p")):
             self.container.mux(packet)
         self.frames += 1
 

@@ -34,9 +34,13 @@ def draw_overlay(bgr: np.ndarray, detections=(), *, grid_n: int = 11, cell: tupl
     thick = max(1, int(round(min(w, h) / 480.0)))
     if cell is not None and 0 <= cell[0] < grid_n and 0 <= cell[1] < grid_n:
         quad = np.array([_fx(p) for p in cell_corners(cell[0], cell[1], w, h, grid_n)], np.int32)
-        layer = img.copy()
-        cv2.fillPoly(layer, [quad], CELL_BGR, cv2.LINE_AA, _SHIFT)
-        img = cv2.addWeighted(layer, 0.35, img, 0.65, 0)
+        # blend inside the cell's bounding box only (outside it the blend is the image itself)
+        x0, y0 = np.maximum((quad.min(axis=0) >> _SHIFT) - 2, 0)
+        x1, y1 = np.minimum((quad.max(axis=0) >> _SHIFT) + 3, (w, h))
+        roi = img[y0:y1, x0:x1]
+        layer = roi.copy()
+        cv2.fillPoly(layer, [quad - np.array([x0, y0], np.int32) * _ONE], CELL_BGR, cv2.LINE_AA, _SHIFT)
+        cv2.addWeighted(layer, 0.35, roi, 0.65, 0, dst=roi)
         cv2.polylines(img, [quad], True, CELL_BGR, thick, cv2.LINE_AA, _SHIFT)
     for x in line_positions(w, grid_n):
         cv2.line(img, _fx((x, -0.5)), _fx((x, h - 0.5)), GRID_BGR, 1, cv2.LINE_AA, _SHIFT)
