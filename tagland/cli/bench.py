@@ -17,6 +17,9 @@ def register(app: typer.Typer) -> None:
     app.add_typer(bench_app, name="bench")
     bench_app.command("vision")(vision)
     bench_app.command("stream")(_stream)
+    from tagland.cli.bench_sim import sim  # typer and the standard library only
+
+    bench_app.command("sim")(sim)
 
 
 def _stream(

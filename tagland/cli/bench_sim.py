@@ -1,0 +1,99 @@
+"""`tagland bench sim [--seconds S] [--json]`: where a simulated second's CPU goes, per stage.
+
+Flies the default scenario (`tagland sim`'s, seed 1) for up to S simulated seconds twice, without
+and with the video, in this process on one OpenCV thread, and reports CPU ms per simulated second
+for each stage (exclusive: a stage's calls into another stage count there):
+
+- physics: the MuJoCo step and what the world does around it (rover, motors, rotor wrench, contacts);
+- flight_controller: the autopilot's cascade (`FlightController.update`);
+- render: the planar camera renderer;
+- detect: the tracking AprilTag detector (with video also the overlay's detection of frames the pilot skips);
+- observe: detections -> observation (board pose, deck estimate);
+- pilot: `Pilot.step` and the setpoint handed to the autopilot;
+- telemetry: the ground truth the telemetry rows and the outcome judge read, the rows, the judge;
+- video: the Figure 4 overlay, the H.264 encoder (its own threads included: `helper_threads`);
+- files: telemetry.csv and the figures, written once at the end;
+- other: the rest (the runner's loop, frame bookkeeping, start-up: model, renderer, detectors).
+
+It reports; it asserts nothing. Compare machines with `tagland bench vision`.
+"""
+
+from __future__ import annotations
+
+import json
+import tempfile
+from pathlib import Path
+
+import typer
+
+STAGES = {
+    "tagland.sim.world:SimWorld._step": "physics",
+    "tagland.sim.flight_controller:FlightController.update": "flight_controller",
+    "tagland.sim.render:PlanarRenderer.render": "render",
+    "tagland.vision.tracking:TrackingDetector.detect": "detect",
+    "tagland.vision.observe:build_observation": "observe",
+    "tagland.control.pilot:Pilot.step": "pilot",
+    "tagland.flight.autopilot:apply_setpoint": "pilot",
+    "tagland.sim.world:SimWorld.truth": "telemetry",
+    "tagland.sim.telemetry:Telemetry.record": "telemetry",
+    "tagland.sim.outcome:Judge.update": "telemetry",
+    "tagland.vision.overlay:draw_overlay": "video",
+    "tagland.sim.video:VideoWriter.write": "video",
+    "tagland.sim.video:VideoWriter.close": "video",
+    "tagland.sim.telemetry:Telemetry.write_csv": "files",
+    "tagland.sim.figures:write_figures": "files",
+}
+ORDER = ("physics", "flight_controller", "render", "detect", "observe", "pilot", "telemetry", "video", "files", "other")
+
+
+def measure(seconds: float, video: bool, seed: int = 1) -> dict:
+    """One flight under a StageClock: CPU ms per simulated second per stage, and the totals."""
+    from tagland.config.scenario import ScenarioConfig
+    from tagland.sim.runner import simulate
+    from tagland.sim.stage_clock import StageClock
+
+    clock = StageClock()
+    with tempfile.TemporaryDirectory(prefix="tagland-bench-sim-") as tmp, clock.patched(STAGES):
+        summary = simulate(ScenarioConfig(seed=seed, max_duration=seconds), Path(tmp) / "run", video=video)
+    sim_s = max(summary["sim_time_s"], 1e-9)
+    per = {stage: 0.0 for stage in ORDER}
+    for stage, s in clock.seconds.items():
+        per[stage] += s
+    if video:
+        per["video"] += clock.helper_threads_s
+    per["other"] = max(0.0, clock.total_s - sum(per.values()))
+    return {
+        "video": video, "outcome": summary["outcome"], "sim_time_s": summary["sim_time_s"],
+        "cpu_s": round(clock.total_s, 3), "cpu_ms_per_sim_s": round(clock.total_s * 1e3 / sim_s, 2),
+        "stages_ms_per_sim_s": {k: round(v * 1e3 / sim_s, 2) for k, v in per.items()},
+        "calls": dict(clock.calls), "helper_threads_s": round(clock.helper_threads_s, 3),
+    }
+
+
+def sim(
+    seconds: float = typer.Option(30.0, "--seconds", min=0.5, max=600.0,
+                                  help="Simulated seconds to fly at most (the default run lands in ~28 s)."),
+    seed: int = typer.Option(1, "--seed", min=0, help="Scenario seed."),
+    as_json: bool = typer.Option(False, "--json", help="Print the numbers as JSON."),
+) -> None:
+    """CPU ms per simulated second for each stage (physics, flight controller, render, detect,
+    observe, pilot, telemetry, video, files, other), without and with the video."""
+    import cv2
+
+    from tagland import __version__
+
+    cv2.setNumThreads(1)
+    runs = [measure(seconds, video=False, seed=seed), measure(seconds, video=True, seed=seed)]
+    out = {"tagland": __version__, "seed": seed, "seconds": seconds, "opencv_threads": 1, "runs": runs}
+    if as_json:
+        typer.echo(json.dumps(out))
+        return
+    typer.echo(f"tagland bench sim: default scenario, seed {seed}, up to {seconds:g} simulated s, "
+               "CPU ms per simulated second (1 OpenCV thread)")
+    typer.echo(f"  {'stage':<18} {'--no-video':>11} {'video':>11}")
+    for stage in ORDER:
+        a, b = (r["stages_ms_per_sim_s"][stage] for r in runs)
+        typer.echo(f"  {stage:<18} {a:11.2f} {b:11.2f}")
+    typer.echo(f"  {'total':<18} {runs[0]['cpu_ms_per_sim_s']:11.2f} {runs[1]['cpu_ms_per_sim_s']:11.2f}")
+    typer.echo(f"  flown: {runs[0]['sim_time_s']:g} s ({runs[0]['outcome']}), {runs[1]['sim_time_s']:g} s "
+               f"({runs[1]['outcome']}); video: encoder threads {runs[1]['helper_threads_s']:.2f} s CPU")
