@@ -177,6 +177,7 @@ class PilotState(str, Enum):
     LAND = "land"
     ABORT = "abort"
     LANDED = "landed"
+    GO_AROUND = "go_around"  # the deck law: climb and re-approach
 
     def __str__(self) -> str:  # in f-strings and logs: "track", as before it was an enum
         return self.value
@@ -205,3 +206,4 @@ class PilotStatus:
     command_roll_deg: float | None = None
     descent_rate_m_s: float | None = None
     transitions: tuple[Transition, ...] = field(default_factory=tuple)
+    latency_estimate_s: float | None = None  # the camera latency the pilot estimated (deck law), s

@@ -17,7 +17,7 @@ def fly(
     board: str = typer.Option(None, "--board", help="Board file (default: the 3 m x 1 m tag36h11 board)."),
     calibration: str = typer.Option(None, "--calibration", help="OpenCV / ROS camera calibration file."),
     out: str = typer.Option(None, "--out", help="Write telemetry.csv and summary.json here (a new directory)."),
-    controller: str = typer.Option("tagland", "--controller", help="Pilot preset: tagland, paper or pursuit."),
+    controller: str = typer.Option("tagland", "--controller", help="Pilot preset: tagland, paper, pursuit or deck."),
     profile: str = typer.Option("linear", "--profile", help="Matrix-law profile: linear or table."),
     connect_timeout: float = typer.Option(10.0, "--connect-timeout", help="Wait this long for an autopilot, s."),
     camera_timeout: float = typer.Option(5.0, "--camera-timeout", help="Wait this long for the first frame, s."),

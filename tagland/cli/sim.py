@@ -44,7 +44,7 @@ def sim(
     wind: Optional[str] = typer.Option(None, "--wind", metavar="M_S", help="Steady wind, m/s [default: 0]."),
     seed: Optional[str] = typer.Option(None, "--seed", metavar="N", help="Seed of every random thing [default: 0]."),
     profile: Optional[str] = typer.Option(None, "--profile", help="Matrix law: linear | table [default: linear]."),
-    controller: Optional[str] = typer.Option(None, "--controller", metavar="NAME", help="Pilot preset: tagland | paper | pursuit [default: tagland]."),
+    controller: Optional[str] = typer.Option(None, "--controller", metavar="NAME", help="Pilot preset: tagland | paper | pursuit | deck [default: tagland]."),
     max_duration: Optional[str] = typer.Option(None, "--max-duration", metavar="S", help="Simulated-time limit, s [default: 150]."),
     no_video: bool = typer.Option(False, "--no-video", help="Skip onboard.mp4 (faster)."),
     out: Optional[Path] = typer.Option(None, "--out", metavar="DIR", help="Output directory [default: runs/<timestamp>]."),

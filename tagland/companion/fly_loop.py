@@ -23,7 +23,7 @@ from tagland.companion.vision_worker import VisionWorker
 from tagland.companion.watchdog import Watchdog
 from tagland.flight.core import FlightCore
 from tagland.flight.record import Telemetry
-from tagland.flight.summary import FlightSummary, Outcome, transitions_of
+from tagland.flight.summary import FlightSummary, Outcome, latency_of, transitions_of
 from tagland.types import AttitudeSetpoint
 
 ERROR_OUTCOMES = {Outcome.TIMEOUT, Outcome.WATCHDOG, Outcome.LINK_LOST, Outcome.REFUSED, Outcome.INTERRUPTED,
@@ -162,6 +162,7 @@ class FlightLoop:
             max_tilt_deg=round(core.max_tilt_deg, 2),
             pilot=config.model_dump() if (config := getattr(self.pilot, "config", None)) is not None else None,
             pilot_transitions=transitions_of(self.pilot.status),
+            latency_estimate_s=latency_of(self.pilot.status),
             autopilot_events=[{"t": round(m - self.t0, 3), "event": text} for m, text in self.link.events],
             pilot_hz=self.cfg.pilot_hz,
             wall_time_s=_r(self.t()),

@@ -59,3 +59,74 @@ class EstimatorConfig(StrictModel):
     latency_step_s: float = Field(0.005, gt=0.0, le=0.1, description="Resolution of the latency search, s.")
     latency_window_s: float = Field(1.5, gt=0.2, le=10.0, description="Each fit of the deck's track spans this, s.")
     latency_memory_s: float = Field(20.0, gt=0.0, le=1000.0, description="The latency cost curve forgets with this, s.")
+
+
+class AirframeConfig(StrictModel):
+    """The airframe's touchdown geometry (FLU body frame, m): the Typhoon H480's, from sim/hexacopter.py.
+
+    The landing skids run along x at y = +-skid_y, their bottom at skid_z - skid_radius; the body is a
+    box of half-extents body_half. Tilted beyond the angle at which the body's lower edge reaches the
+    plane of the skids' bottom, the body meets the deck first (tagland.control.airframe).
+    """
+
+    skid_y_m: float = Field(0.14314, gt=0.0, le=5.0, description="Half track of the skids, m.")
+    skid_bottom_z_m: float = Field(-0.219461, lt=0.0, ge=-5.0, description="Lowest skid point, m (FLU z).")
+    skid_front_x_m: float = Field(0.145, ge=-5.0, le=5.0, description="Front end of the skids, m.")
+    skid_rear_x_m: float = Field(-0.155, ge=-5.0, le=5.0, description="Rear end of the skids, m.")
+    body_half_m: tuple[float, float, float] = Field((0.335, 0.335, 0.075), description="Body box half-extents, m.")
+    tilt_margin_deg: float = Field(5.0, ge=0.0, le=45.0, description="Touchdown tilt limit = the geometric one "
+                                   "minus this (the deck's own tilt, the attitude loop's overshoot).")
+
+
+class DeckLawConfig(StrictModel):
+    """The law on the deck estimate (tagland.control.deck_law): a = k v_deck + b + a_deck + Kp(h) e + Kd v_rel.
+
+    e, v_rel: the deck's predicted position and velocity relative to the vehicle (world NED), a_deck
+    its predicted acceleration (turn and speed change), k and b the drag and wind fit of the pursuit
+    law (`PursuitConfig.drag_*`). Heights are the camera's above the deck.
+    """
+
+    kp_far_per_s2: float = Field(2.0, ge=0.0, le=20.0, description="Kp at and above far_height_m, m/s^2 per m.")
+    kp_near_per_s2: float = Field(3.0, ge=0.0, le=20.0, description="Kp at and below near_height_m, m/s^2 per m.")
+    far_height_m: float = Field(4.0, gt=0.0, le=100.0, description="Kp schedule: far end, m.")
+    near_height_m: float = Field(1.5, gt=0.0, le=100.0, description="Kp schedule: near end, m.")
+    p_max_m_s2: float = Field(5.0, ge=0.0, le=30.0, description="Clamp of the proportional term, m/s^2.")
+    kd_per_s: float = Field(2.0, ge=0.0, le=20.0, description="Damping on the relative velocity, m/s^2 per m/s.")
+    ki_per_s3: float = Field(0.4, ge=0.0, le=20.0, description="Integral of the offset, kept along and across the "
+                             "deck's heading (a steady lag turns with the deck), m/s^2 per m s.")
+    integral_max_m_s2: float = Field(1.5, ge=0.0, le=30.0, description="Clamp of the integral term, m/s^2.")
+    lead_s: float = Field(0.3, ge=0.0, le=3.0, description="The deck's velocity fed forward is turned this far "
+                          "ahead (the vehicle's response lag), s.")
+    slow_rate_m_s: float = Field(1.0, ge=0.0, le=5.0, description="Descent rate above descent.fast_height_m, m/s.")
+    fast_rate_m_s: float = Field(1.0, ge=0.0, le=5.0, description="Descent rate below it, m/s.")
+    gate_radius_m: float = Field(0.15, ge=0.0, le=50.0, description="Descend at full rate within r = this + "
+                                 "gate_radius_per_m x height (+ gate_sigmas x the position sigma), none beyond 2 r.")
+    gate_radius_per_m: float = Field(0.25, ge=0.0, le=5.0, description="Gate radius growth per m of height.")
+    gate_sigmas: float = Field(2.0, ge=0.0, le=10.0, description="Position sigmas added to the offset in the gate.")
+    fresh_s: float = Field(0.4, gt=0.0, le=5.0, description="Descend only on an estimate this fresh, s (else hold).")
+    coast_s: float = Field(1.5, gt=0.0, le=10.0, description="Steer on the prediction this long without a frame, s.")
+    deck_half_width_m: float = Field(0.5, gt=0.0, le=20.0, description="The deck (board) half width, m.")
+    deck_half_length_m: float = Field(1.5, gt=0.0, le=20.0, description="The deck (board) half length, m.")
+    commit_margin_m: float = Field(0.25, ge=0.0, le=10.0, description="Commit when the predicted touchdown point "
+                                   "(+ 2 sigma) lies this far inside the deck's edges, m.")
+    commit_wait_s: float = Field(4.0, gt=0.0, le=60.0, description="Below the final height without a commit this "
+                                 "long: go around, s.")
+    go_around_below_m: float = Field(3.0, gt=0.0, le=50.0, description="Go-arounds are judged below this height, m.")
+    go_around_final_min_m: float = Field(0.5, ge=0.0, le=10.0, description="In the final approach, not below this.")
+    go_around_offset_factor: float = Field(3.0, gt=1.0, le=20.0, description="Go around when the offset passes "
+                                           "this x the gate radius.")
+    go_around_sigma_m: float = Field(0.35, gt=0.0, le=10.0, description="... or the position sigma passes this, m.")
+    go_around_rel_speed_m_s: float = Field(2.0, gt=0.0, le=30.0, description="... or the relative speed this, m/s.")
+    reapproach_height_m: float = Field(4.0, gt=0.0, le=50.0, description="A go-around climbs to this height, m.")
+    decline_after_s: float = Field(25.0, gt=0.0, le=600.0, description="The deck asking for more than the touchdown "
+                                   "tilt this long: decline (abort), s.")
+    decline_hold_m: float = Field(3.0, gt=0.0, le=50.0, description="... and meanwhile hold at least this high, m.")
+    yaw_align: bool = Field(True, description="Align the yaw with the deck's heading (skids along the deck).")
+    search_pattern: bool = Field(True, description="Without a target: fly an expanding square (else HOLD).")
+    search_radius_m: float = Field(40.0, gt=0.0, le=1000.0, description="The pattern stays within this of its start.")
+    search_speed_m_s: float = Field(4.0, gt=0.0, le=20.0, description="Search ground speed, m/s.")
+    search_overlap: float = Field(0.8, gt=0.0, le=1.0, description="Leg spacing = this x the camera footprint's "
+                                  "short side at the search altitude.")
+    search_max_tilt_deg: float = Field(25.0, gt=0.0, lt=60.0, description="Tilt limit while searching or homing.")
+    hint_sigma_m: float = Field(3.0, gt=0.0, le=100.0, description="Position sigma of a rover's GNSS hint, m.")
+    hint_sigma_m_s: float = Field(0.5, gt=0.0, le=100.0, description="Velocity sigma of the hint, m/s.")

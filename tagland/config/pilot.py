@@ -27,7 +27,7 @@ from typing import Any, Literal
 from pydantic import Field, ValidationInfo, field_validator, model_validator
 
 from tagland.config.base import StrictModel, validate
-from tagland.config.deck import EstimatorConfig
+from tagland.config.deck import AirframeConfig, DeckLawConfig, EstimatorConfig
 from tagland.errors import UserError
 
 # Default camera of the project (640x480, HFOV 2.0 rad): fx = 320 / tan(1.0).
@@ -165,8 +165,9 @@ class MissionConfig(StrictModel):
     )
     lost_grace_s: float = Field(2.0, ge=0.0, le=60.0, description="LOST: level and hold altitude this long, s.")
     search_timeout_s: float = Field(120.0, gt=0.0, le=3600.0, description="SEARCH this long without a tag: abort.")
-    abort_action: Literal["hold", "land"] = Field(
-        "hold", description="On abort: 'hold' position (PX4 HOLD) or 'land' where it is. (No RTL setpoint yet.)"
+    abort_action: Literal["hold", "land", "home"] = Field(
+        "hold", description="On abort: 'hold' position (PX4 HOLD), 'land' where it is, or 'home': fly back to the "
+        "take-off point and land (laws that can steer there: the deck law; the others hold)."
     )
     final_lost_grace_s: float = Field(
         1.0, ge=0.0, le=10.0, description="FINAL: target missing this long keeps the descent going, s."
@@ -274,6 +275,10 @@ class PursuitConfig(StrictModel):
 
 class PilotConfig(StrictModel):
     name: str = Field("custom", description="Preset this came from.")
+    law: Literal["image", "deck"] = Field(
+        "image", description="'image' = steer on the latest frame (the matrix law, or the pursuit law with "
+        "pursuit.enabled); 'deck' = steer on the deck estimate (tagland.control.deck_law)."
+    )
     grid: GridLawConfig = GridLawConfig()
     descent: DescentConfig = DescentConfig()
     thrust: ThrustConfig = ThrustConfig()
@@ -281,6 +286,8 @@ class PilotConfig(StrictModel):
     safety: SafetyConfig = SafetyConfig()
     pursuit: PursuitConfig = PursuitConfig()
     estimator: EstimatorConfig = EstimatorConfig()
+    deck: DeckLawConfig = DeckLawConfig()
+    airframe: AirframeConfig = AirframeConfig()
 
 
 PRESETS: dict[str, PilotConfig] = {
@@ -315,6 +322,21 @@ PRESETS: dict[str, PilotConfig] = {
         # descent gate 0.15 m + 0.1 m per m: 0.3 m let it touch down near the board's side edge in wind
         pursuit=PursuitConfig(enabled=True, kp_far_per_s2=1.2, kp_near_per_s2=2.5, kd_per_s=2.0, ki_per_s3=0.0,
                               lead_s=0.5, gate_radius_m=0.15),
+    ),
+    # deck: the law on the deck estimate (tagland.control.deck_law; docs/RESULTS.md "The deck pilot"). The deck is
+    # predicted through short losses (track_hold_s 1.5 s, 2 s of final approach blind: the last metre), the
+    # pursuit preset's tilt limit, gains and touchdown yaw; the drag and wind fit are PursuitConfig's defaults.
+    "deck": PilotConfig(
+        name="deck",
+        law="deck",
+        grid=GridLawConfig(aim="board", yaw="hold", max_tilt_deg=40.0),
+        descent=DescentConfig(law="range", slow_rate_m_s=1.0, fast_rate_m_s=1.0, range_source="size",
+                              final_action="track"),
+        mission=MissionConfig(final_loss_command="hold", touchdown_yaw="follow", touchdown_yaw_lead_s=0.4,
+                              track_hold_s=1.5, final_lost_grace_s=2.0),
+        # drag at least 0.6 /s (the airframe's rotor drag is ~1.3 /s): in gusts the fit otherwise let k fall to 0.1
+        # and put everything in the wind push, and the vehicle hung 5-9 m upwind of the deck (wind 3 + gust 1.5)
+        pursuit=PursuitConfig(drag_min_per_s=0.6),
     ),
 }
 

@@ -12,13 +12,14 @@ Pure: everything comes from the Observation.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 from tagland.config.deck import EstimatorConfig
 from tagland.control.deck_estimator import DeckEstimate, DeckEstimator, DeckMeasurement
 from tagland.control.deck_measurement import Pose, VehicleTrack, board_measurement
 from tagland.control.latency import LatencyEstimator
-from tagland.types import Observation
+from tagland.types import Observation, VehicleState
 
 
 class DeckTracker:
@@ -47,10 +48,14 @@ class DeckTracker:
         """The vehicle at t from its newest state (extrapolated briefly), or the newest state itself."""
         return self.track.at(t) or self.track.newest
 
-    def observe_vehicle(self, obs: Observation) -> None:
+    def observe_vehicle(self, obs: Observation, t: float) -> None:
+        """The history and the current state; a state without a time is taken as of t (the pilot's clock)."""
         hist = getattr(obs, "vehicle_history", ()) or ()
+        veh = getattr(obs, "vehicle", None)
+        if isinstance(veh, VehicleState) and veh.time_s is None:
+            veh = dataclasses.replace(veh, time_s=t)
         try:
-            self.track.add(tuple(hist) + (obs.vehicle,))
+            self.track.add(tuple(hist) + ((veh,) if veh is not None else ()))
         except TypeError:
             pass
 

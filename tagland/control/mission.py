@@ -17,7 +17,10 @@ r"""The landing sequence (paper Figure 8) as a state machine; every transition c
   missing up to `final_lost_grace_s` keeps the descent going (the camera is too close to see the
   tags in the last decimetres); no longer descending although asked to, low enough by dead
   reckoning -> touchdown: level, minimum thrust, until the autopilot's land detector says landed.
-- abort: hold (or land) where it is. landed: LandSetpoint while armed (the autopilot's land
+- go_around (laws that judge the approach: the deck law): the deck outran the vehicle, turned away
+  or became too uncertain: climb back to the re-approach height while following it, then track.
+  A law may also decline a deck it cannot land on safely (track -> abort).
+- abort: hold (or land) where it is, or fly home and land (abort_action 'home', deck law). landed: LandSetpoint while armed (the autopilot's land
   detector disarms), then idle.
 From every airborne state, the vehicle reporting landed or disarmed ends the flight.
 """
@@ -38,15 +41,16 @@ LEGAL: dict[State, frozenset[State]] = {
     S.INIT: frozenset({S.TAKEOFF, S.SEARCH}),
     S.TAKEOFF: frozenset({S.SEARCH, S.ABORT}),
     S.SEARCH: frozenset({S.TRACK, S.ABORT, S.LANDED}),
-    S.TRACK: frozenset({S.LOST, S.FINAL, S.LAND, S.LANDED}),
+    S.TRACK: frozenset({S.LOST, S.FINAL, S.LAND, S.LANDED, S.GO_AROUND, S.ABORT}),
     S.LOST: frozenset({S.TRACK, S.SEARCH, S.LANDED}),
-    S.FINAL: frozenset({S.TOUCHDOWN, S.LOST, S.LANDED}),
+    S.FINAL: frozenset({S.TOUCHDOWN, S.LOST, S.LANDED, S.GO_AROUND}),
+    S.GO_AROUND: frozenset({S.TRACK, S.LOST, S.LANDED}),
     S.TOUCHDOWN: frozenset({S.LANDED}),
     S.LAND: frozenset({S.LANDED}),
     S.ABORT: frozenset({S.LANDED}),
     S.LANDED: frozenset(),
 }
-_AIRBORNE = {S.SEARCH, S.TRACK, S.LOST, S.FINAL, S.TOUCHDOWN, S.LAND, S.ABORT}
+_AIRBORNE = {S.SEARCH, S.TRACK, S.LOST, S.FINAL, S.TOUCHDOWN, S.LAND, S.ABORT, S.GO_AROUND}
 _MAX_LOG = 1000
 
 
@@ -59,6 +63,9 @@ class Facts:
     target_age_s: float | None  # since the capture of the last frame with a usable target
     final_trigger: str | None  # reason if the descent law says 'final' at the last law update
     contact: str | None = None  # reason if the vehicle seems to be on the deck (FINAL only)
+    go_around: str | None = None  # reason if the law asks to climb and re-approach (TRACK, FINAL)
+    resume: str | None = None  # reason if the law ends a go-around
+    decline: str | None = None  # reason if the law declines this deck (TRACK)
 
 
 class Mission:
@@ -113,6 +120,10 @@ class Mission:
         elif s is S.TRACK:
             if not seen:
                 self.go(S.LOST, f.t, f"target not seen for {m.track_hold_s:g} s")
+            elif f.decline is not None:
+                self.go(S.ABORT, f.t, f"{f.decline}: decline")
+            elif f.go_around is not None:
+                self.go(S.GO_AROUND, f.t, f"{f.go_around}: go around")
             elif f.final_trigger is not None:
                 final = S.LAND if self.cfg.descent.final_action == "land" else S.FINAL
                 self.go(final, f.t, f"{f.final_trigger}: " + ("land here" if final is S.LAND else
@@ -122,8 +133,15 @@ class Mission:
                 self.go(S.TRACK, f.t, "target reacquired")
             elif in_state >= m.lost_grace_s:
                 self.go(S.SEARCH, f.t, f"lost for {m.lost_grace_s:g} s: climb back to {m.takeoff_altitude_m:g} m")
+        elif s is S.GO_AROUND:
+            if not seen:
+                self.go(S.LOST, f.t, f"target not seen for {m.track_hold_s:g} s in the go-around")
+            elif f.resume is not None:
+                self.go(S.TRACK, f.t, f"{f.resume}: approach again")
         elif s is S.FINAL:
             if f.contact is not None:
                 self.go(S.TOUCHDOWN, f.t, f"{f.contact}: contact, cut thrust")
+            elif f.go_around is not None:
+                self.go(S.GO_AROUND, f.t, f"{f.go_around}: go around")
             elif f.target_age_s is None or f.target_age_s > m.final_lost_grace_s:
                 self.go(S.LOST, f.t, f"target not seen for {m.final_lost_grace_s:g} s in final approach")

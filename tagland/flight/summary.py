@@ -74,6 +74,7 @@ class FlightSummary:
     scenario: dict | None = OMIT  # the simulator's scenario
     pilot: dict | None = OMIT  # the pilot's configuration, where the pilot runs
     pilot_transitions: list[dict] | None = OMIT  # where the pilot runs
+    latency_estimate_s: float | None = OMIT  # the pilot's camera-latency estimate (deck law), where the pilot runs
     autopilot_events: list[dict] = field(default_factory=list)  # {"t", "event"}: mode changes, commands
     physics_hz: float | None = OMIT
     camera_hz: float | None = OMIT
@@ -101,6 +102,11 @@ def transitions_of(status) -> list[dict]:
     """The pilot's transitions as the summary lists them."""
     return [{"t": round(tr.t, 3), "from": _value(tr.source), "to": _value(tr.target), "reason": tr.reason}
             for tr in status.transitions]
+
+
+def latency_of(status) -> float | None:
+    x = getattr(status, "latency_estimate_s", None)
+    return round(x, 4) if x is not None else None
 
 
 def _value(x):

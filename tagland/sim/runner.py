@@ -34,7 +34,7 @@ import numpy as np
 from tagland import __version__
 from tagland.flight.core import FlightCore
 from tagland.flight.record import Telemetry
-from tagland.flight.summary import FlightSummary, transitions_of, write_summary
+from tagland.flight.summary import FlightSummary, latency_of, transitions_of, write_summary
 from tagland.output_dir import check_out_dir, discard, make_staging_dir, publish
 from tagland.sim.gimbal_camera import FRAME_RATE_HZ
 from tagland.sim.outcome import Judge
@@ -202,6 +202,7 @@ def _summary(sc, pcfg, world, judge, first_detection, pilot, fc) -> dict:
         scenario=sc.model_dump(),
         pilot=pcfg.model_dump(),
         pilot_transitions=transitions_of(pilot.status),
+        latency_estimate_s=latency_of(pilot.status),
         autopilot_events=[{"t": t, "event": e} for t, e in fc.events],
         physics_hz=PHYSICS_HZ,
         camera_hz=FRAME_RATE_HZ,

@@ -1,0 +1,312 @@
+"""The deck law: steer on the deck estimate, not on the last image (the 'deck' preset).
+
+Each step the deck is predicted to now (tagland.control.deck_tracker: frames fused at their capture
+time, the latency estimated online) and the vehicle asks for the acceleration (world NED)
+
+    a = k_hat v_deck(t + lead) + b_hat + a_deck + Kp(h) e + Kd v_rel
+
+with e and v_rel the deck's position and velocity relative to the vehicle, a_deck its predicted
+acceleration (the turn's centripetal part and the speed change), k_hat and b_hat the drag and wind
+fit of the pursuit law (tagland.control.pursuit.DragFit). Tilt: pitch = -atan(a_f / g), roll =
+atan(a_r / g) in the heading frame. The yaw follows the deck's heading (skids along the deck).
+
+Descent, on a fresh estimate only, at the full rate while the offset plus `gate_sigmas` position
+sigmas lies within r = gate_radius + gate_radius_per_m x h, none beyond 2 r. Verdicts:
+- commit (final) below the final height once the touchdown point predicted from the offset and
+  the relative velocity lies inside the deck with `commit_margin_m`, and the tilt needed to keep
+  pace with the deck is one the airframe can touch down with (tagland.control.airframe);
+- go around below `go_around_below_m` when the deck outruns the vehicle (offset beyond
+  `go_around_offset_factor` gate radii, or relative speed beyond `go_around_rel_speed_m_s`), its
+  estimate grows too uncertain, or no commit comes within `commit_wait_s`; the go-around climbs to
+  `reapproach_height_m` while following, then approaches again;
+- decline when keeping pace asks for more than the touchdown tilt for `decline_after_s` (meanwhile
+  it holds at least `decline_hold_m` up): an abort, never a crash.
+Search without a target: the deck's prediction while it is recent, else an expanding square whose
+legs are the camera footprint apart (tagland.control.search). Pure: only the Observation is used.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from tagland.config.pilot import PilotConfig
+from tagland.control.airframe import touchdown_tilt_limit_deg
+from tagland.control.deck_tracker import DeckTracker
+from tagland.control.laws import LawStatus, Steer, Verdicts
+from tagland.control.mission import State
+from tagland.control.pursuit import G, DragFit, _clamp_norm, heading_to_ned, ned_to_heading
+from tagland.control.search import SearchPattern, steer_to
+from tagland.types import LandSetpoint
+
+
+class DeckLaw:
+    def __init__(self, cfg: PilotConfig) -> None:
+        self.config = cfg
+        self.tracker = DeckTracker(cfg.estimator)
+        self.drag = DragFit(cfg.pursuit)
+        self.search_pattern = SearchPattern(cfg)
+        self.tilt_limit_deg = touchdown_tilt_limit_deg(cfg.airframe)
+        self.reset()
+
+    def reset(self) -> None:
+        self.tracker.reset()
+        self.drag.reset()
+        self.search_pattern.reset()
+        self._t = 0.0
+        self._g: dict | None = None  # the geometry of this step (see _geometry)
+        self._pw: float | None = None
+        self._tag: int | None = None
+        self._low_since: float | None = None  # below the final height, not committed
+        self._steep_since: float | None = None  # the deck asks for more than the touchdown tilt
+        self._home = None
+        self._size = (640, 480)
+        self._focal: float | None = None
+        self._integral = (0.0, 0.0)  # m s, along and across the deck's heading
+        self._int_t: float | None = None
+
+    # ---- inputs ----------------------------------------------------------------------------
+
+    def observe(self, obs, t: float, veh, dets, size) -> None:
+        self._t = t
+        if veh.vn is not None and veh.ve is not None and veh.yaw is not None:
+            self.drag.update(t, veh.vn, veh.ve, veh.roll, veh.pitch, veh.yaw)
+        self.tracker.observe_vehicle(obs, t)
+        if self._home is None and self.tracker.track.newest is not None:
+            self._home = self.tracker.track.newest.position_ned.copy()
+        if size is not None:
+            self._size = size
+            f = getattr(obs, "focal_px", None)
+            self._focal = float(f) if isinstance(f, (int, float)) and math.isfinite(f) and f > 0 else self._focal
+        if dets:
+            if self.tracker.observe_frame(obs, float(obs.capture_time)):
+                best = max(dets, key=lambda d: float(d.pixel_width))
+                self._pw, self._tag = float(best.pixel_width), best.tag_id
+        self._g = self._geometry(t)
+
+    def contact_height(self) -> tuple[float, float] | None:
+        g = self._g
+        return (g["h"], self._t) if g is not None and g["age"] <= self.config.deck.coast_s else None
+
+    def _geometry(self, t: float) -> dict | None:
+        """The deck relative to the vehicle now (world NED), and what the law needs to judge it."""
+        est = self.tracker.estimate(t)
+        pose = self.tracker.vehicle_now(t)
+        if est is None or pose is None:
+            return None
+        c = self.config
+        cam = pose.position_ned + _down(c.estimator.camera_offset_frd_m[2])
+        en, ee = est.position_ned[0] - pose.position_ned[0], est.position_ned[1] - pose.position_ned[1]
+        vdn, vde = est.velocity_ne
+        rn, re = vdn - pose.velocity_ned[0], vde - pose.velocity_ned[1]
+        h = est.position_ned[2] - cam[2]
+        sigma = est.position_sigma_m
+        age = t - self.tracker.last_frame_t if self.tracker.last_frame_t is not None else math.inf
+        # the tilt that keeps pace with the deck: drag at its speed, the wind, its acceleration
+        an, ae = est.accel_ne
+        need = math.degrees(math.atan(math.hypot(self.drag.k * vdn + self.drag.b[0] + an,
+                                                 self.drag.k * vde + self.drag.b[1] + ae) / G))
+        d = c.deck
+        r_ok = d.gate_radius_m + d.gate_radius_per_m * max(h, 0.0)
+        return dict(est=est, pose=pose, e=(en, ee), v_rel=(rn, re), h=h, sigma=sigma, age=age, need=need,
+                    r_ok=r_ok, dist=math.hypot(en, ee))
+
+    # ---- verdicts --------------------------------------------------------------------------
+
+    def verdicts(self, t: float, state, veh) -> Verdicts:
+        g = self._g
+        if g is None:
+            return Verdicts(None)
+        d, desc = self.config.deck, self.config.descent
+        age = g["age"] if math.isfinite(g["age"]) else None
+        steep = g["need"] > self.tilt_limit_deg
+        self._steep_since = (self._steep_since if self._steep_since is not None else t) if steep else None
+        low = g["h"] < desc.final_height_m
+        self._low_since = (self._low_since if self._low_since is not None else t) if (
+            low and state is State.TRACK) else None
+        out = dict(target_age_s=age)
+        if state is State.TRACK:
+            if self._steep_since is not None and t - self._steep_since >= d.decline_after_s:
+                out["decline"] = (f"keeping pace with the deck needs {g['need']:.0f} deg of tilt, the airframe "
+                                  f"touches down with {self.tilt_limit_deg:.0f} deg")
+            elif (why := self._go_around_reason(g, t)) is not None:
+                out["go_around"] = why
+            elif low and (why := self._commit_reason(g)) is not None:
+                out["final_trigger"] = why
+        elif state is State.FINAL and g["h"] > d.go_around_final_min_m:
+            out["go_around"] = self._go_around_reason(g, t)
+        elif state is State.GO_AROUND and g["h"] >= d.reapproach_height_m - 0.3 and g["dist"] < g["r_ok"]:
+            out["resume"] = f"at {g['h']:.1f} m, {g['dist']:.2f} m from the deck centre"
+        return Verdicts(**out)
+
+    def _go_around_reason(self, g: dict, t: float) -> str | None:
+        d = self.config.deck
+        if g["h"] >= d.go_around_below_m or g["age"] > d.coast_s:
+            return None
+        rel = math.hypot(*g["v_rel"])
+        if g["dist"] > d.go_around_offset_factor * g["r_ok"]:
+            return f"the deck is {g['dist']:.2f} m away at {g['h']:.1f} m"
+        if rel > d.go_around_rel_speed_m_s:
+            return f"the deck moves {rel:.1f} m/s relative to the vehicle"
+        if g["sigma"] > d.go_around_sigma_m:
+            return f"the deck's position is uncertain ({g['sigma']:.2f} m)"
+        if self._low_since is not None and t - self._low_since >= d.commit_wait_s:
+            return f"no safe touchdown predicted for {d.commit_wait_s:g} s"
+        return None
+
+    def _commit_reason(self, g: dict) -> str | None:
+        d = self.config.deck
+        if g["age"] > d.fresh_s or g["need"] > self.tilt_limit_deg:
+            return None
+        est = g["est"]
+        t_td = min(g["h"] / max(self.config.descent.fast_rate_m_s, 0.1), 0.5)
+        pn, pe = g["e"][0] + g["v_rel"][0] * t_td, g["e"][1] + g["v_rel"][1] * t_td  # deck centre - vehicle then
+        along, across = ned_to_heading(pn, pe, est.heading_rad)
+        k = 2.0 * g["sigma"]
+        if abs(across) + k > d.deck_half_width_m - d.commit_margin_m:
+            return None
+        if abs(along) + k > d.deck_half_length_m - d.commit_margin_m:
+            return None
+        return (f"height {g['h']:.2f} m, touchdown predicted {math.hypot(along, across):.2f} m from the deck "
+                f"centre, {g['need']:.0f} deg to keep pace")
+
+    def entered(self, state, before, veh, t: float) -> None:
+        if state is State.TRACK and before is State.SEARCH:
+            self._integral, self._int_t = (0.0, 0.0), None  # a new acquisition
+        if state is State.SEARCH:
+            self.search_pattern.restart(self.tracker.track.newest)
+
+    # ---- steering --------------------------------------------------------------------------
+
+    def _integrate(self, g: dict, t: float) -> tuple[float, float]:
+        """The integral term (world NE, m/s^2): the offset integrated along/across the deck, fresh and close."""
+        c = self.config.deck
+        est = g["est"]
+        dt = 0.0 if self._int_t is None else min(max(t - self._int_t, 0.0), 0.2)
+        self._int_t = t
+        if c.ki_per_s3 <= 0.0:
+            return 0.0, 0.0
+        if g["age"] <= c.fresh_s and g["dist"] < g["r_ok"]:  # not while closing in: no wind-up on the approach
+            along, across = ned_to_heading(g["e"][0], g["e"][1], est.heading_rad)
+            cap = c.integral_max_m_s2 / c.ki_per_s3
+            self._integral = (min(max(self._integral[0] + along * dt, -cap), cap),
+                              min(max(self._integral[1] + across * dt, -cap), cap))
+        ia, ix = self._integral
+        return heading_to_ned(c.ki_per_s3 * ia, c.ki_per_s3 * ix, est.heading_rad)
+
+    def _pursue(self, g: dict, veh, max_tilt_deg: float, integrate: bool = True) -> tuple[float, float]:
+        """(pitch_deg, roll_deg) that follows the deck."""
+        c = self.config.deck
+        est, yaw = g["est"], g["pose"].yaw
+        i_n, i_e = self._integrate(g, self._t) if integrate else (0.0, 0.0)
+        w = est.turn_rate_rad_s
+        ca, sa = math.cos(w * c.lead_s), math.sin(w * c.lead_s)
+        vdn, vde = est.velocity_ne
+        vdn, vde = vdn * ca - vde * sa, vdn * sa + vde * ca
+        an, ae = est.accel_ne
+        k = self.drag.k
+        kp = _schedule(c, g["h"])
+        pn, pe = _clamp_norm(kp * g["e"][0], kp * g["e"][1], c.p_max_m_s2)
+        a_n = k * vdn + self.drag.b[0] + an + pn + c.kd_per_s * g["v_rel"][0] + i_n
+        a_e = k * vde + self.drag.b[1] + ae + pe + c.kd_per_s * g["v_rel"][1] + i_e
+        return _tilt(a_n, a_e, yaw, max_tilt_deg)
+
+    def _yaw(self, g: dict) -> float | None:
+        if not self.config.deck.yaw_align or g["est"].covariance[4, 4] > 0.2 ** 2:
+            return None
+        return g["est"].heading_rad
+
+    def _rate(self, g: dict) -> float:
+        d, desc = self.config.deck, self.config.descent
+        if g["age"] > d.fresh_s:
+            return 0.0  # the deck is only predicted: hold the height
+        r = g["r_ok"]
+        off = g["dist"] + d.gate_sigmas * g["sigma"]
+        gate = min(max((2.0 * r - off) / r, 0.0), 1.0)
+        rate = (d.fast_rate_m_s if g["h"] <= desc.fast_height_m else d.slow_rate_m_s) * gate
+        if g["need"] > self.tilt_limit_deg and g["h"] <= d.decline_hold_m:
+            return 0.0  # the deck asks for more tilt than a touchdown allows: stay up
+        if g["h"] < desc.final_height_m:
+            return min(rate, 0.0)  # wait here for a commit
+        return rate
+
+    def track(self, t: float, veh) -> Steer:
+        g = self._g
+        if g is None or g["age"] > self.config.deck.coast_s:
+            return Steer(0.0, 0.0, 0.0)
+        pitch, roll = self._pursue(g, veh, self.config.grid.max_tilt_deg)
+        return Steer(pitch, roll, self._rate(g), self._yaw(g))
+
+    def final(self, t: float, veh, age: float | None, height_m: float | None) -> Steer:
+        g = self._g
+        if g is None:
+            return Steer(0.0, 0.0, self.config.deck.fast_rate_m_s)
+        pitch, roll = self._pursue(g, veh, self.config.grid.max_tilt_deg)
+        return Steer(pitch, roll, self.config.deck.fast_rate_m_s, self._yaw(g))
+
+    def go_around(self, t: float, veh) -> Steer:
+        g = self._g
+        if g is None:
+            return Steer(0.0, 0.0, -self.config.thrust.climb_rate_m_s)
+        pitch, roll = self._pursue(g, veh, self.config.grid.max_tilt_deg)
+        climb = g["h"] < self.config.deck.reapproach_height_m
+        return Steer(pitch, roll, -self.config.thrust.climb_rate_m_s if climb else 0.0, self._yaw(g))
+
+    def lost(self, t: float, veh) -> Steer | None:
+        g = self._g
+        if g is None or g["age"] > self.config.deck.coast_s + self.config.mission.lost_grace_s:
+            return None
+        pitch, roll = self._pursue(g, veh, self.config.deck.search_max_tilt_deg, integrate=False)  # coast
+        return Steer(pitch, roll, 0.0)
+
+    def search(self, t: float, veh) -> Steer | None:
+        pose = self.tracker.vehicle_now(t)
+        if pose is None:
+            return None
+        c = self.config
+        g = self._g
+        if g is not None and g["age"] <= c.deck.coast_s + c.mission.lost_grace_s + 5.0:
+            target = g["est"].position_ned[:2]  # where the deck should be now: look there first
+        elif c.deck.search_pattern:
+            target = self.search_pattern.waypoint(pose, c.mission.takeoff_altitude_m, self._focal, self._size)
+        else:
+            return None
+        if target is None:
+            return None
+        return steer_to(target, pose, veh, self.drag, c, c.mission.takeoff_altitude_m)
+
+    def home(self, t: float, veh):
+        pose = self.tracker.vehicle_now(t)
+        if pose is None or self._home is None:
+            return None
+        c = self.config
+        if math.hypot(*(pose.position_ned[:2] - self._home[:2])) < 1.0:
+            return LandSetpoint()
+        return steer_to(self._home[:2], pose, veh, self.drag, c, c.mission.takeoff_altitude_m)
+
+    def status(self, active: bool) -> LawStatus:
+        g = self._g
+        lat = self.tracker.latency.estimate_s if self.config.estimator.latency == "estimate" else None
+        if not active or g is None:
+            return LawStatus(latency_s=lat)
+        return LawStatus(pixel_width=self._pw, height_m=g["h"], tag_id=self._tag, latency_s=lat)
+
+
+def _down(dz: float) -> np.ndarray:
+    return np.array([0.0, 0.0, dz])
+
+
+def _schedule(c, h: float) -> float:
+    span = c.far_height_m - c.near_height_m
+    w = min(max((h - c.near_height_m) / span, 0.0), 1.0) if span > 0 else (0.0 if h <= c.near_height_m else 1.0)
+    return c.kp_near_per_s2 + w * (c.kp_far_per_s2 - c.kp_near_per_s2)
+
+
+def _tilt(a_n: float, a_e: float, yaw: float, max_tilt_deg: float) -> tuple[float, float]:
+    """World NED acceleration -> (pitch_deg, roll_deg) in the heading frame, clamped to the tilt limit."""
+    af, ar = ned_to_heading(a_n, a_e, yaw)
+    lim = G * math.tan(math.radians(max_tilt_deg))
+    af, ar = _clamp_norm(af, ar, lim) if math.isfinite(af) and math.isfinite(ar) else (0.0, 0.0)
+    return -math.degrees(math.atan(af / G)), math.degrees(math.atan(ar / G))
+

@@ -1,0 +1,83 @@
+"""Finding the deck: an expanding square over the camera's footprint, and steering to a point.
+
+The pattern starts where the search starts (the vehicle's position, world NED) and flies legs north,
+east, south, west of lengths s, s, 2s, 2s, 3s, ... with s = `search_overlap` x the short side of the
+camera's footprint at the search altitude (2 h tan(half field of view), from the focal length and the
+image size), so that neighbouring legs' footprints overlap; past `search_radius_m` it starts again.
+`steer_to` flies to a point at the search altitude: the velocity towards it (bounded by
+`search_speed_m_s`) fed forward through the drag fit, the velocity error fed back.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from tagland.config.pilot import PilotConfig
+from tagland.control.laws import Steer
+from tagland.control.pursuit import G, _clamp_norm, ned_to_heading
+
+_REACHED_M = 2.0
+_K_POS = 0.6  # 1/s: velocity asked per metre to go
+_K_VEL = 1.5  # m/s^2 per m/s of velocity error
+_K_ALT = 0.8  # downward m/s per metre above the search altitude
+_DIRS = ((1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0))  # north, east, south, west
+
+
+class SearchPattern:
+    def __init__(self, cfg: PilotConfig) -> None:
+        self.cfg = cfg
+        self.reset()
+
+    def reset(self) -> None:
+        self._centre: np.ndarray | None = None
+        self._points: list[np.ndarray] = []
+        self._k = 0
+
+    def restart(self, pose) -> None:
+        self._centre = None if pose is None else pose.position_ned[:2].copy()
+        self._points, self._k = [], 0
+
+    def spacing_m(self, altitude_m: float, focal_px: float | None, size: tuple[int, int]) -> float:
+        f = focal_px if focal_px else 205.46  # the default camera
+        half = 0.5 * min(size) / f  # tan of the half field of view across the short side
+        return max(self.cfg.deck.search_overlap * 2.0 * altitude_m * half, 1.0)
+
+    def waypoint(self, pose, altitude_m: float, focal_px: float | None, size: tuple[int, int]):
+        if self._centre is None:
+            self._centre = pose.position_ned[:2].copy()
+        if not self._points:
+            self._points = self._legs(self.spacing_m(altitude_m, focal_px, size))
+        p = self._points[self._k]
+        if np.linalg.norm(pose.position_ned[:2] - p) < _REACHED_M:
+            self._k = (self._k + 1) % len(self._points)
+            p = self._points[self._k]
+        return p
+
+    def _legs(self, s: float) -> list[np.ndarray]:
+        pts, at, n = [], self._centre.copy(), 1
+        while True:
+            for rep in range(2):
+                d = _DIRS[len(pts) % 4]
+                nxt = at + n * s * np.array(d)
+                if np.linalg.norm(nxt - self._centre) > self.cfg.deck.search_radius_m * math.sqrt(2):
+                    return pts or [self._centre.copy()]
+                pts.append(nxt)
+                at = nxt
+            n += 1
+
+
+def steer_to(target_ne, pose, veh, drag, cfg: PilotConfig, altitude_m: float) -> Steer:
+    """Fly to a point (world NE) at the search altitude; yaw: the pilot's rule."""
+    d = cfg.deck
+    to = np.asarray(target_ne, dtype=float)[:2] - pose.position_ned[:2]
+    vn_des, ve_des = _clamp_norm(_K_POS * to[0], _K_POS * to[1], d.search_speed_m_s)
+    vn, ve = pose.velocity_ned[0], pose.velocity_ned[1]
+    a_n = drag.k * vn_des + drag.b[0] + _K_VEL * (vn_des - vn)
+    a_e = drag.k * ve_des + drag.b[1] + _K_VEL * (ve_des - ve)
+    af, ar = ned_to_heading(a_n, a_e, pose.yaw)
+    af, ar = _clamp_norm(af, ar, G * math.tan(math.radians(d.search_max_tilt_deg)))
+    alt = veh.altitude_m if veh.altitude_m is not None else altitude_m
+    rate = min(max(_K_ALT * (alt - altitude_m), -cfg.thrust.climb_rate_m_s), 1.0)
+    return Steer(-math.degrees(math.atan(af / G)), math.degrees(math.atan(ar / G)), rate)
