@@ -119,9 +119,3 @@ def default_camera() -> CameraModel:
     """640x480, HFOV 2.0 rad: fx = fy = 205.46, cx = 319.5, cy = 239.5, no distortion."""
     return camera_from_hfov(DEFAULT_WIDTH, DEFAULT_HEIGHT, DEFAULT_HFOV_RAD)
 
-
-def load_calibration(path) -> CameraModel:
-    """OpenCV FileStorage YAML/JSON or ROS camera_info YAML -> CameraModel (see `calibration`)."""
-    from tagland.vision.calibration import load_calibration as _load
-
-    return _load(path)

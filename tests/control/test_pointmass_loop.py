@@ -9,6 +9,7 @@ import pytest
 
 from tagland.config.pilot import pilot_config
 from tagland.control.pilot import Pilot
+from tagland.types import PilotState
 
 from ._pointmass import World, fly
 
@@ -19,7 +20,9 @@ def test_tagland_lands_on_the_moving_deck(profile, drag):
     p = Pilot(pilot_config("tagland", profile))
     on_deck, offset, t = fly(p, World(speed=1.0, drag=drag))
     assert on_deck and offset < 0.5 and t < 40
-    assert [tr.target for tr in p.status.transitions][-2:] == ["final", "landed"] or p.status.state == "final"
+    # the toy stops at the geometric touchdown: the pilot must be in its final approach, entered from track
+    assert p.status.state is PilotState.FINAL
+    assert [(tr.source, tr.target) for tr in p.status.transitions][-1] == (PilotState.TRACK, PilotState.FINAL)
 
 
 def test_paper_lands_on_a_still_deck_5_m_away():

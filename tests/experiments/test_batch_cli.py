@@ -164,6 +164,7 @@ def _run_and_kill(out, trials, sig, wait_rows):
     return proc.returncode, err, cmd
 
 
+@pytest.mark.slow  # real processes killed mid-batch: 14-18 s each
 @pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGINT, signal.SIGTERM])
 def test_kill_and_resume_loses_nothing_and_duplicates_nothing(tmp_path, sig):
     out = tmp_path / "k"

@@ -36,12 +36,10 @@ def test_paper_circle_radius_5_at_1_m_s_clockwise():
 
 def test_wind_steady_direction_and_seeded_gusts():
     w = Wind(5.0, 90.0)  # from the east
-    assert np.allclose(w.step(0.01), [0.0, -5.0, 0.0])
-    a = [Wind(2.0, 0.0, 1.0, seed=3).step(0.01) for _ in range(1)]
+    assert np.allclose([w.step(0.01) for _ in range(100)], [0.0, -5.0, 0.0])  # no gust: steady
     g1, g2, g3 = Wind(2.0, 0.0, 1.0, seed=3), Wind(2.0, 0.0, 1.0, seed=3), Wind(2.0, 0.0, 1.0, seed=4)
     s1 = np.array([g1.step(0.01) for _ in range(3000)])
     s2 = np.array([g2.step(0.01) for _ in range(3000)])
     s3 = np.array([g3.step(0.01) for _ in range(3000)])
     assert np.array_equal(s1, s2) and not np.array_equal(s1, s3)
     assert 0.4 < s1[:, 1].std() < 2.0 and abs(s1[:, 0].mean() + 2.0) < 1.0
-    assert a

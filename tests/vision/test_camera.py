@@ -109,11 +109,3 @@ def test_scaled_camera_keeps_the_field_of_view():
     assert c.fx == pytest.approx(2 * default_camera().fx) and (c.cx, c.cy) == (639.5, 479.5)
     assert c.hfov_rad == pytest.approx(2.0)
 
-
-def test_load_calibration_is_also_reachable_from_camera(tmp_path):
-    from tagland.vision.camera import load_calibration as from_camera
-
-    p = tmp_path / "c.json"
-    _write_opencv(p, np.array([[300.0, 0, 100], [0, 300.0, 80], [0, 0, 1]]), None, 200, 160)
-    c = from_camera(p)
-    assert c.fx == 300.0 and c.dist.size == 0 and not c.has_distortion
