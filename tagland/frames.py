@@ -1,4 +1,9 @@
-"""Rotations between tagland's frames: world NED, body FRD (ZYX Euler angles: roll, pitch, yaw)."""
+"""Rotations between tagland's frames, the one definition of each.
+
+world NED; body FRD (ZYX Euler angles roll, pitch, yaw of body in world); heading frame: level,
+x forward along a yaw, y right (a vehicle's or the deck's); camera OpenCV (x right, y down, z
+out of the lens), mounted nadir on a gimbal that turns with the vehicle's heading.
+"""
 
 from __future__ import annotations
 
@@ -34,6 +39,28 @@ def R_to_euler(R: np.ndarray) -> tuple[float, float, float]:
 
 
 def yaw_matrix(yaw: float) -> np.ndarray:
-    """Rotation about world down (NED z) by `yaw` radians."""
-    c, s = np.cos(yaw), np.sin(yaw)
+    """Rotation about world down (NED z) by `yaw` radians: world NED <- heading frame."""
+    c, s = math.cos(yaw), math.sin(yaw)
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def heading_to_ned(forward: float, right: float, yaw: float) -> tuple[float, float]:
+    """A horizontal vector in the heading frame of `yaw` -> (north, east)."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    return forward * c - right * s, forward * s + right * c
+
+
+def ned_to_heading(north: float, east: float, yaw: float) -> tuple[float, float]:
+    """(north, east) -> (forward, right) in the heading frame of `yaw`."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    return north * c + east * s, -north * s + east * c
+
+
+# The camera mount: camera axes in the heading frame of a nadir gimbal camera whose image top
+# points forward: camera x (image right) = right, camera y (image down) = backward, z = down.
+LEVEL_FROM_CAMERA = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+
+
+def nadir_camera_rotation(yaw: float) -> np.ndarray:
+    """R_world_from_camera of the nadir gimbal camera on a vehicle heading `yaw` (world NED)."""
+    return yaw_matrix(yaw) @ LEVEL_FROM_CAMERA

@@ -18,6 +18,8 @@ import math
 
 import numpy as np
 
+from tagland.frames import LEVEL_FROM_CAMERA, heading_to_ned
+
 MAV_FRAME_LOCAL_NED = 1
 MAV_FRAME_BODY_FRD = 12
 LANDING_TARGET_TYPE_VISION_FIDUCIAL = 3
@@ -33,7 +35,7 @@ def target_vector_camera(obs) -> np.ndarray | None:
 
 def camera_to_level_body(c: np.ndarray) -> np.ndarray:
     """Camera OpenCV (x right, y down, z out, nadir) -> yaw-only body frame (forward, right, down)."""
-    return np.array([-c[1], c[0], c[2]])
+    return LEVEL_FROM_CAMERA @ np.asarray(c, dtype=float)
 
 
 def landing_target_fields(
@@ -62,9 +64,8 @@ def landing_target_fields(
     }
     if frame == "px4":
         b = camera_to_level_body(c)
-        cy, sy = math.cos(yaw), math.sin(yaw)
-        n = vehicle_ned[0] + cy * b[0] - sy * b[1]
-        e = vehicle_ned[1] + sy * b[0] + cy * b[1]
+        dn, de = heading_to_ned(b[0], b[1], yaw)
+        n, e = vehicle_ned[0] + dn, vehicle_ned[1] + de
         d = vehicle_ned[2] + b[2]
         fields.update(frame=MAV_FRAME_LOCAL_NED, x=float(n), y=float(e), z=float(d), position_valid=1)
     elif frame == "ardupilot":

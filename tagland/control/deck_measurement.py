@@ -22,11 +22,9 @@ import numpy as np
 
 from tagland.config.deck import EstimatorConfig
 from tagland.control.deck_estimator import DeckMeasurement
-from tagland.frames import euler_to_R, yaw_matrix
+from tagland.frames import LEVEL_FROM_CAMERA, euler_to_R, nadir_camera_rotation  # noqa: F401 (the mount, re-exported)
 from tagland.types import TagPose, VehicleState
 
-# camera axes in the heading-aligned level frame (forward, right, down): x = right, y = backward, z = down
-LEVEL_FROM_CAMERA = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
 _MAX_EXTRAPOLATE_S = 0.15
 _MAX_HEIGHT_M = 1e3
 
@@ -138,7 +136,7 @@ def board_in_world(board: TagPose, pose: Pose, cfg: EstimatorConfig) -> tuple[np
         return None
     if not (np.all(np.isfinite(t)) and np.all(np.isfinite(R))) or not 0.0 < t[2] < _MAX_HEIGHT_M:
         return None
-    R_wc = yaw_matrix(pose.yaw) @ LEVEL_FROM_CAMERA
+    R_wc = nadir_camera_rotation(pose.yaw)
     p = camera_position(pose, cfg.camera_offset_frd_m) + R_wc @ t
     x_axis = R_wc @ R[:, 0]  # the board's forward axis in world NED
     heading = math.atan2(x_axis[1], x_axis[0]) if math.hypot(x_axis[0], x_axis[1]) > 0.3 else math.nan

@@ -21,6 +21,7 @@ from tagland.control import safety
 from tagland.control.estimators import DeckContact
 from tagland.control.laws import Steer, make_law
 from tagland.control.mission import Facts, Mission, State
+from tagland.frames import ned_to_heading
 from tagland.control.touchdown import YawFollower
 from tagland.control.thrust import VerticalSpeedController
 from tagland.types import (
@@ -145,8 +146,7 @@ class Pilot:
         if k <= 0 or veh.vn is None or veh.ve is None:
             return 0.0, 0.0
         yaw = veh.yaw or 0.0
-        fwd = veh.vn * math.cos(yaw) + veh.ve * math.sin(yaw)
-        right = -veh.vn * math.sin(yaw) + veh.ve * math.cos(yaw)
+        fwd, right = ned_to_heading(veh.vn, veh.ve, yaw)
         return k * fwd, -k * right  # nose up against forward motion, roll against sideways motion
 
     def _setpoint(self, state: State, veh, t: float, age: float | None) -> Setpoint:

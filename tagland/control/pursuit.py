@@ -31,6 +31,7 @@ from __future__ import annotations
 import math
 
 from tagland.config.pilot import PursuitConfig
+from tagland.frames import heading_to_ned, ned_to_heading
 
 G = 9.81
 _MAX_DT = 0.5  # longer gaps restart the derivatives and do not integrate
@@ -49,16 +50,6 @@ def _clamp(x: float, lim: float) -> float:
 def _clamp_norm(a: float, b: float, lim: float) -> tuple[float, float]:
     n = math.hypot(a, b)
     return (a, b) if n <= lim or n == 0.0 else (a * lim / n, b * lim / n)
-
-
-def heading_to_ned(f: float, r: float, yaw: float) -> tuple[float, float]:
-    c, s = math.cos(yaw), math.sin(yaw)
-    return f * c - r * s, f * s + r * c
-
-
-def ned_to_heading(n: float, e: float, yaw: float) -> tuple[float, float]:
-    c, s = math.cos(yaw), math.sin(yaw)
-    return n * c + e * s, -n * s + e * c
 
 
 def tilt_accel_ned(roll: float, pitch: float, yaw: float) -> tuple[float, float]:

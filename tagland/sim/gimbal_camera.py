@@ -14,12 +14,9 @@ import math
 
 import numpy as np
 
+from tagland.frames import nadir_camera_rotation
+
 FRAME_RATE_HZ = 30.0  # the paper's camera (640x480 at 30 fps)
-
-# camera axes expressed in the heading-aligned level frame (x forward, y right, z down):
-# camera x (image right) = right, camera y (image down) = backward, camera z = down.
-_LEVEL_FROM_CAMERA = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
-
 
 def camera_pose(body_pos_ned: np.ndarray, R_ned_frd: np.ndarray, camera_offset_frd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Return (camera position NED, R_world_from_camera) for a nadir gimbal camera.
@@ -28,6 +25,4 @@ def camera_pose(body_pos_ned: np.ndarray, R_ned_frd: np.ndarray, camera_offset_f
     camera, not its mounting point).
     """
     yaw = math.atan2(R_ned_frd[1, 0], R_ned_frd[0, 0])
-    c, s = math.cos(yaw), math.sin(yaw)
-    Rz = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-    return body_pos_ned + R_ned_frd @ camera_offset_frd, Rz @ _LEVEL_FROM_CAMERA
+    return body_pos_ned + R_ned_frd @ camera_offset_frd, nadir_camera_rotation(yaw)

@@ -29,6 +29,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from tagland.frames import yaw_matrix
+
 # (name, mass kg, CoM position FLU m, diagonal inertia kg m^2) from the SDF <inertial> blocks.
 SDF_LINKS: tuple[tuple[str, float, tuple[float, float, float], tuple[float, float, float]], ...] = (
     ("base_link", 2.02, (0.001005, 0.0, -0.0090035), (0.011, 0.015, 0.021)),
@@ -58,8 +60,7 @@ def _composite_inertia() -> tuple[float, np.ndarray, np.ndarray]:
     """Total mass, CoM (FLU, base_link frame) and 3x3 inertia about the CoM of all SDF links."""
     parts = [(m, np.array(p), np.diag(i)) for _, m, p, i in SDF_LINKS]
     for _, p, yaw, _ in SDF_ROTORS:
-        c, s = np.cos(yaw), np.sin(yaw)
-        Rz = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        Rz = yaw_matrix(yaw)
         parts.append((ROTOR_MASS, np.array(p), Rz @ np.diag(ROTOR_INERTIA) @ Rz.T))
     mass = sum(m for m, _, _ in parts)
     com = sum(m * p for m, p, _ in parts) / mass

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tagland.frames import yaw_matrix
+from tagland.frames import nadir_camera_rotation, yaw_matrix
 from tagland.vision.board import Board
 from tagland.vision.camera import CameraModel
 from tagland.vision.tag_images import board_texture
@@ -271,6 +271,4 @@ def _noise_window(rng, shape) -> np.ndarray:
 
 def nadir_rotation(yaw: float = 0.0) -> np.ndarray:
     """R_world_from_camera of a nadir camera whose image top points along heading `yaw` (NED)."""
-    # yaw 0: camera x = east, camera y = south, camera z = down
-    base = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
-    return yaw_matrix(yaw) @ base
+    return nadir_camera_rotation(yaw)  # yaw 0: camera x = east, camera y = south, camera z = down

@@ -31,7 +31,7 @@ import mujoco
 import numpy as np
 
 from tagland.errors import UserError
-from tagland.frames import R_to_euler
+from tagland.frames import R_to_euler, ned_to_heading
 from tagland.sim.flight_controller import RATE_HZ, FlightController, Kinematics
 from tagland.sim.px4_params import FlightControllerParams
 from tagland.sim.gimbal_camera import camera_pose
@@ -85,9 +85,7 @@ class Truth:
 
     def offset_in_deck_frame(self) -> tuple[float, float]:
         """Vehicle position relative to the board centre, in the deck frame (x forward, y right), m."""
-        dn, de = self.pos_ned[0] - self.rover.north, self.pos_ned[1] - self.rover.east
-        c, s = math.cos(self.rover.yaw), math.sin(self.rover.yaw)
-        return (c * dn + s * de, -s * dn + c * de)
+        return ned_to_heading(self.pos_ned[0] - self.rover.north, self.pos_ned[1] - self.rover.east, self.rover.yaw)
 
 
 class SimWorld:

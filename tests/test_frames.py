@@ -1,0 +1,52 @@
+"""The one definition of each rotation and of the camera mount: signs and round trips."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from hypothesis import given
+from hypothesis import strategies as st
+
+from tagland.frames import (
+    LEVEL_FROM_CAMERA,
+    R_to_euler,
+    euler_to_R,
+    heading_to_ned,
+    nadir_camera_rotation,
+    ned_to_heading,
+    yaw_matrix,
+)
+
+angle = st.floats(-math.pi, math.pi)
+coord = st.floats(-100.0, 100.0)
+
+
+def test_heading_frame_signs():
+    assert np.allclose(heading_to_ned(1.0, 0.0, math.pi / 2), (0.0, 1.0))  # facing east: forward is east
+    assert np.allclose(heading_to_ned(0.0, 1.0, math.pi / 2), (-1.0, 0.0))  # ... and right is south
+    assert np.allclose(ned_to_heading(0.0, 1.0, math.pi / 2), (1.0, 0.0))
+    assert np.allclose(yaw_matrix(math.pi / 2) @ [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
+
+
+@given(coord, coord, angle)
+def test_heading_round_trip_and_the_matrix_agree(n, e, yaw):
+    f, r = ned_to_heading(n, e, yaw)
+    assert np.allclose(heading_to_ned(f, r, yaw), (n, e), atol=1e-9)
+    assert np.allclose(yaw_matrix(yaw) @ [f, r, 0.0], [n, e, 0.0], atol=1e-9)
+
+
+def test_nadir_camera_mount():
+    R = nadir_camera_rotation(0.0)  # world NED <- camera, heading north
+    assert np.allclose(R @ [1, 0, 0], [0, 1, 0])  # image right = east (the body's right)
+    assert np.allclose(R @ [0, 1, 0], [-1, 0, 0])  # image down = south (image up = forward)
+    assert np.allclose(R @ [0, 0, 1], [0, 0, 1])  # looking down
+    assert np.allclose(nadir_camera_rotation(math.pi / 2) @ [0, -1, 0], [0, 1, 0])  # image up = heading east
+    assert np.allclose(LEVEL_FROM_CAMERA @ LEVEL_FROM_CAMERA.T, np.eye(3)) and np.linalg.det(LEVEL_FROM_CAMERA) == 1
+
+
+@given(st.floats(-1.4, 1.4), st.floats(-1.4, 1.4), angle)
+def test_euler_round_trip(roll, pitch, yaw):
+    R = euler_to_R(roll, pitch, yaw)
+    assert np.allclose(euler_to_R(*R_to_euler(R)), R, atol=1e-9)
+    assert euler_to_R(0.0, 0.3, 0.0)[2, 0] < 0  # nose up: body forward points up (negative down)
