@@ -86,6 +86,10 @@ class VehicleState:
     position_ned: the autopilot's local position estimate, world NED, m (origin: its EKF origin).
     time_s: when the autopilot's state was read, on the caller's clock (the same clock as the
         observation's `capture_time` and the pilot's `t`); None if unknown.
+    body_rates_frd: angular rates of body FRD, rad/s.
+    This is the one vehicle-state type of every path. The simulator's ground truth
+    (`tagland.sim.world.Truth`) is another concept (what is, not what the autopilot believes) and
+    stays separate; so does the 500 Hz cascade's internal estimate in `sim/flight_controller.py`.
     """
 
     roll: float = 0.0
@@ -98,6 +102,7 @@ class VehicleState:
     mode: FlightMode = FlightMode.UNKNOWN
     position_ned: tuple[float, float, float] = (0.0, 0.0, 0.0)
     time_s: float | None = None
+    body_rates_frd: tuple[float, float, float] = (0.0, 0.0, 0.0)  # rad/s, as PX4's ATTITUDE reports them
 
 
 @dataclass(frozen=True)

@@ -13,7 +13,7 @@ import threading
 import time
 
 from tagland.sim.mavlink.link import parse_link_url
-from tagland.sim.mavlink.server import Kinematics, MavlinkServer
+from tagland.sim.mavlink.server import MavlinkServer
 from tagland.types import FlightMode, VehicleState
 
 G = 9.81
@@ -87,8 +87,9 @@ class FakeAutopilot:
         return True
 
     # ---- physics ----
-    def kinematics(self) -> Kinematics:
-        return Kinematics(tuple(self.pos), tuple(self.vel), *self.att)
+    def kinematics(self) -> VehicleState:
+        r, p, y = self.att
+        return VehicleState(roll=r, pitch=p, yaw=y, velocity_ned=tuple(self.vel), position_ned=tuple(self.pos))
 
     def step(self, dt: float) -> None:
         self.t += dt

@@ -27,12 +27,12 @@ from tagland.sim.mavlink import ftp, px4_modes
 from tagland.sim.mavlink.decode import Accepted, Rejected
 from tagland.sim.mavlink.px4_param_table import PARAM_INT32, autopilot_params, settable_params
 from tagland.sim.mavlink.link import Link, LinkUrl, open_link
-from tagland.sim.mavlink.telemetry import Kinematics, publish_streams, send_autopilot_version, send_home
-from tagland.types import FlightMode
+from tagland.sim.mavlink.telemetry import publish_streams, send_autopilot_version, send_home
+from tagland.types import FlightMode, VehicleState
 from tagland.flight.autopilot import Autopilot
 from tagland.flight.failsafe import offboard_lost
 
-__all__ = ["Kinematics", "MavlinkServer", "FailsafeEvent"]
+__all__ = ["MavlinkServer", "FailsafeEvent"]
 
 # MAVLink constants used here (ids from common.xml), spelled out to keep pymavlink imports lazy.
 CMD_NAV_RETURN_TO_LAUNCH = 20
@@ -63,7 +63,7 @@ class MavlinkServer:
     def __init__(
         self,
         autopilot: Autopilot,
-        kinematics: Callable[[], Kinematics],
+        kinematics: Callable[[], VehicleState],  # the pose it reports: world NED from home, rates
         mavlink_url: LinkUrl,
         gcs_url: LinkUrl | None = None,
         home: tuple[float, float, float] = (47.397742, 8.545594, 488.0),

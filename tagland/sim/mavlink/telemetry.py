@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 from tagland.sim.mavlink import px4_modes
 from tagland.sim.mavlink.link import Link
@@ -19,19 +18,6 @@ LANDED_ON_GROUND, LANDED_IN_AIR, LANDED_TAKEOFF, LANDED_LANDING = 1, 2, 3, 4
 SENSORS_PRESENT = 0x1 | 0x2 | 0x20 | 0x400 | 0x800 | 0x1000 | 0x2000 | 0x4000 | 0x8000 | 0x200000
 GEOFENCE = 0x100000
 SENSORS_HEALTH = SENSORS_PRESENT | GEOFENCE
-
-
-@dataclass(frozen=True)
-class Kinematics:
-    """Where the vehicle is: position/velocity in world NED (m, m/s) from home, attitude (rad) of
-    body FRD in world NED, body rates (rad/s)."""
-
-    position_ned: tuple[float, float, float]
-    velocity_ned: tuple[float, float, float]
-    roll: float
-    pitch: float
-    yaw: float
-    rates_frd: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
 
 def ned_to_geodetic(home: tuple[float, float, float], n: float, e: float, d: float) -> tuple[float, float, float]:
@@ -67,8 +53,9 @@ def send_autopilot_version(link: Link) -> None:
     link.mav.autopilot_version_send(caps, version, 0, 0, 0, [0] * 8, [0] * 8, [0] * 8, 0, 0, 1)
 
 
-def publish_streams(link: Link, t: float, vs: VehicleState, kin: Kinematics, home: tuple[float, float, float]) -> None:
-    """Send every stream of `link` that is due at vehicle time t."""
+def publish_streams(link: Link, t: float, vs: VehicleState, kin: VehicleState, home: tuple[float, float, float]) -> None:
+    """Send every stream of `link` that is due at vehicle time t: the mode and arming of `vs`, the
+    position (world NED from home), velocity, attitude and body rates of `kin`."""
     mav = link.mav
     boot_ms = int(t * 1000) & 0xFFFFFFFF
     n, e, d = kin.position_ned
@@ -84,7 +71,7 @@ def publish_streams(link: Link, t: float, vs: VehicleState, kin: Kinematics, hom
     if link.due("EXTENDED_SYS_STATE", t):
         mav.extended_sys_state_send(0, landed_state(vs))
     if link.due("ATTITUDE", t):
-        p, q, r = kin.rates_frd
+        p, q, r = kin.body_rates_frd
         mav.attitude_send(boot_ms, kin.roll, kin.pitch, kin.yaw, p, q, r)
     if link.due("LOCAL_POSITION_NED", t):
         mav.local_position_ned_send(boot_ms, n, e, d, vn, ve, vd)

@@ -25,10 +25,9 @@ import numpy as np
 from tagland.errors import UserError
 from tagland.flight.record import StepRecord, Telemetry
 from tagland.flight.summary import FlightSummary, Outcome, write_summary
-from tagland.types import AttitudeSetpoint, FlightMode
+from tagland.types import AttitudeSetpoint, FlightMode, VehicleState
 from tagland.output_dir import check_out_dir, discard, make_staging_dir, publish
 from tagland.sim.mavlink.link import parse_link_url
-from tagland.sim.mavlink.telemetry import Kinematics
 
 CAMERA_HZ = 30.0
 LOG_HZ = 10.0
@@ -38,11 +37,13 @@ class _Stop(Exception):
     pass
 
 
-def kinematics_of(world, home_ned: np.ndarray) -> Kinematics:
+def kinematics_of(world, home_ned: np.ndarray) -> VehicleState:
+    """The pose the served vehicle reports: the truth, from home (world NED), with its body rates."""
     tr = world.truth()
     n, e, d = (tr.pos_ned - home_ned).tolist()
     r, p, y = tr.euler
-    return Kinematics((n, e, d), tuple(float(v) for v in tr.vel_ned), r, p, y, tuple(float(v) for v in tr.omega_frd))
+    return VehicleState(roll=r, pitch=p, yaw=y, velocity_ned=tuple(float(v) for v in tr.vel_ned), position_ned=(n, e, d),
+                        body_rates_frd=tuple(float(v) for v in tr.omega_frd))
 
 
 def serve(
