@@ -26,6 +26,7 @@ from tagland.flight.record import Telemetry
 from tagland.flight.summary import FlightSummary, Outcome, latency_of, transitions_of
 from tagland.types import AttitudeSetpoint
 
+HISTORY_HZ = 50.0
 ERROR_OUTCOMES = {Outcome.TIMEOUT, Outcome.WATCHDOG, Outcome.LINK_LOST, Outcome.REFUSED, Outcome.INTERRUPTED,
                   Outcome.CAMERA}
 
@@ -51,6 +52,13 @@ class FlightLoop:
     async def run(self) -> dict:
         self.watchdog.start()
         self.vision.start()
+        history = asyncio.ensure_future(self._keep_history())
+        try:
+            return await self._run()
+        finally:
+            history.cancel()
+
+    async def _run(self) -> dict:
         outcome, reason = None, ""
         try:
             outcome, reason = await self._loop()
@@ -126,6 +134,12 @@ class FlightLoop:
             if delay < -period:  # fell behind (a slow command): do not burst to catch up
                 next_t = time.monotonic()
             await asyncio.sleep(max(0.0, delay))
+
+    async def _keep_history(self) -> None:
+        """The autopilot's state at HISTORY_HZ on the fly clock, as the simulator keeps it."""
+        while True:
+            self.core.remember(dataclasses.replace(self.link.state(), time_s=self.t()))
+            await asyncio.sleep(1.0 / HISTORY_HZ)
 
     def _observe(self, vs, history):
         return dataclasses.replace(self.vision.observation(vs), vehicle_history=history)
