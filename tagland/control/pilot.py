@@ -21,9 +21,9 @@ from tagland.control import safety
 from tagland.control.estimators import DeckContact
 from tagland.control.laws import Steer, make_law
 from tagland.control.mission import Facts, Mission, State
-from tagland.frames import ned_to_heading
 from tagland.control.touchdown import YawFollower
 from tagland.control.thrust import VerticalSpeedController
+from tagland.frames import ned_to_heading
 from tagland.types import (
     AttitudeSetpoint,
     HoldSetpoint,
