@@ -48,10 +48,10 @@ JUDGE_EVERY = 5  # physics steps between outcome checks while nothing touches
 HISTORY_HZ = 50.0  # autopilot states the core keeps for the pilot to place late frames (Observation.vehicle_history)
 
 
-def _make_detector(board):
+def _make_detector(board, acquire_every: int = 1):
     from tagland.vision.tracking import TrackingDetector
 
-    return TrackingDetector(board).detect
+    return TrackingDetector(board, acquire_every=acquire_every).detect
 
 
 class _Frames:
@@ -216,21 +216,21 @@ class _Overlay:
     """Figure 4 overlay on every video frame; frames the pilot did not use get their own detection."""
 
     def __init__(self, board, camera):
-        self.detect = _make_detector(board)
+        self.detect = _make_detector(board, acquire_every=3)  # reacquires at the pilot's 10 Hz
 
     def frame(self, gray, dets, t, status, fc):
         import cv2
 
         if dets is None:
             dets = self.detect(gray, t)
-        bgr = cv2.cvtColor(gray, cv2.COLOR_GRAY2BGR)
         hud = _hud(t, status, fc)
         try:
             from tagland.vision.overlay import draw_overlay
         except ImportError:
+            bgr = cv2.cvtColor(gray, cv2.COLOR_GRAY2BGR)
             cv2.putText(bgr, hud, (6, 16), cv2.FONT_HERSHEY_SIMPLEX, 0.4, (0, 255, 255), 1, cv2.LINE_AA)
             return bgr
-        return draw_overlay(bgr, dets, grid_n=11, cell=status.cell, hud=hud)
+        return draw_overlay(gray, dets, grid_n=11, cell=status.cell, hud=hud)  # it makes the BGR copy
 
 
 def _hud(t, status, fc) -> str:

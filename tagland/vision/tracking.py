@@ -25,9 +25,12 @@ DECIMATIONS = (1.0, 1.5, 2.0, 3.0, 4.0)
 class TrackingDetector:
     def __init__(self, board: Board | None, decimate: float = 1.0, refine_edges: bool = True, nthreads: int = 1,
                  margin_px: float = 16.0, margin_frac: float = 0.5, min_decimated_px: float = 16.0,
-                 full_every: int = 0, max_roi_fraction: float = 0.6) -> None:
+                 full_every: int = 0, max_roi_fraction: float = 0.6, acquire_every: int = 1) -> None:
         """decimate: full-frame (acquisition) quad_decimate. full_every: also run a full-frame
-        search every N frames (0 = never, only when the ROI finds nothing; without a board 30)."""
+        search every N frames (0 = never, only when the ROI finds nothing; without a board 30).
+        acquire_every: with nothing to track, search the full frame on every Nth call only (1: every
+        call; the video overlay uses 3, the pilot's 10 Hz, as its full-frame searches find nothing
+        during the climb and cost ~10 ms each)."""
         self.board = board
         self.decimate = float(decimate)
         self.refine_edges = refine_edges
@@ -37,6 +40,7 @@ class TrackingDetector:
         self.min_decimated_px = min_decimated_px
         self.full_every = full_every if (board is not None or full_every) else 30
         self.max_roi_fraction = max_roi_fraction
+        self.acquire_every = max(1, int(acquire_every))
         self._dets: dict[float, TagDetector] = {}
         self._full = self._detector(self.decimate)
         self.reset()
@@ -46,6 +50,7 @@ class TrackingDetector:
         self._last_t: float | None = None
         self._velocity = np.zeros(2)  # px per second (or per frame when no time is given)
         self._frame = 0
+        self._untracked = 0  # calls since the last one that found something
         self.last_mode = "none"  # "roi", "full", or "roi+full": what the last call did (for stats)
         self.last_roi: tuple[int, int, int, int] | None = None
 
@@ -109,9 +114,12 @@ class TrackingDetector:
             self.last_roi = (x0, y0, x1, y1)
             found = self._detector(dec).detect_raw(gray[y0:y1, x0:x1], (x0, y0))
             self.last_mode = "roi"
-        if not found:
+        if not found and (roi is not None or self._untracked % self.acquire_every == 0):
             found = self._full.detect_raw(gray)
             self.last_mode = "roi+full" if roi is not None else "full"
+        elif not found:
+            self.last_mode = "none"
+        self._untracked = 0 if found else self._untracked + 1
         found = sort_detections(found)
         self._update(found, t, dt)
         return found

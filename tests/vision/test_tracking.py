@@ -50,3 +50,16 @@ def test_tracking_without_board_runs_periodic_full_search(renderer):
         assert ids == [0, 1]
         modes.append(trk.last_mode)
     assert modes[0] == "full" and modes[29] == "full" and modes[1:29] == ["roi"] * 28
+
+
+def test_acquire_every_n_searches_the_full_frame_on_every_nth_untracked_call(renderer, board):
+    trk = TrackingDetector(board, acquire_every=3)
+    R = nadir_rotation(0.0)
+    away, here = (30.0, 0.0, -0.5, 0.0), (0.0, 0.0, -0.5, 0.0)  # board out of view / under the camera
+    modes = []
+    for k, deck in enumerate([away] * 5 + [here] * 4):
+        found = trk.detect(renderer.render([0.0, 0.0, -4.5], R, deck), k / 30.0)
+        modes.append((bool(found), trk.last_mode))
+    assert [m for _, m in modes[:5]] == ["full", "none", "none", "full", "none"]
+    assert modes[5] == (False, "none")  # the board is back, found at the next acquisition call
+    assert modes[6] == (True, "full") and modes[7:] == [(True, "roi"), (True, "roi")]
