@@ -31,17 +31,20 @@ STAGES = {
     "tagland.sim.flight_controller:FlightController.update": "flight_controller",
     "tagland.sim.render:PlanarRenderer.render": "render",
     "tagland.vision.tracking:TrackingDetector.detect": "detect",
+    "tagland.sim.flight_controller:FlightController.state": "flight_controller",
     "tagland.vision.observe:build_observation": "observe",
+    "tagland.flight.core:FlightCore.step": "pilot",
     "tagland.control.pilot:Pilot.step": "pilot",
     "tagland.flight.autopilot:apply_setpoint": "pilot",
     "tagland.sim.world:SimWorld.truth": "telemetry",
-    "tagland.sim.telemetry:Telemetry.record": "telemetry",
+    "tagland.flight.core:FlightCore.record": "telemetry",
     "tagland.sim.outcome:Judge.update": "telemetry",
     "tagland.vision.overlay:draw_overlay": "video",
     "tagland.sim.video:VideoWriter.write": "video",
     "tagland.sim.video:VideoWriter.close": "video",
-    "tagland.sim.telemetry:Telemetry.write_csv": "files",
+    "tagland.flight.record:Telemetry.write_csv": "files",
     "tagland.sim.figures:write_figures": "files",
+    "tagland.flight.summary:write_summary": "files",
 }
 ORDER = ("physics", "flight_controller", "render", "detect", "observe", "pilot", "telemetry", "video", "files", "other")
 
@@ -67,6 +70,7 @@ def measure(seconds: float, video: bool, seed: int = 1) -> dict:
         "cpu_s": round(clock.total_s, 3), "cpu_ms_per_sim_s": round(clock.total_s * 1e3 / sim_s, 2),
         "stages_ms_per_sim_s": {k: round(v * 1e3 / sim_s, 2) for k, v in per.items()},
         "calls": dict(clock.calls), "helper_threads_s": round(clock.helper_threads_s, 3),
+        "unmatched": clock.unmatched,  # STAGES entries this version of tagland does not have
     }
 
 
@@ -95,5 +99,7 @@ def sim(
         a, b = (r["stages_ms_per_sim_s"][stage] for r in runs)
         typer.echo(f"  {stage:<18} {a:11.2f} {b:11.2f}")
     typer.echo(f"  {'total':<18} {runs[0]['cpu_ms_per_sim_s']:11.2f} {runs[1]['cpu_ms_per_sim_s']:11.2f}")
+    if runs[0]["unmatched"]:
+        typer.echo(f"  not timed (renamed or gone, counted in other): {', '.join(runs[0]['unmatched'])}")
     typer.echo(f"  flown: {runs[0]['sim_time_s']:g} s ({runs[0]['outcome']}), {runs[1]['sim_time_s']:g} s "
                f"({runs[1]['outcome']}); video: encoder threads {runs[1]['helper_threads_s']:.2f} s CPU")

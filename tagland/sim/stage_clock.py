@@ -24,6 +24,7 @@ class StageClock:
         self._stack: list[float] = []  # per open wrapped call: CPU time of the wrapped calls inside it
         self.total_s = 0.0
         self.helper_threads_s = 0.0
+        self.unmatched: list[str] = []
 
     def _wrap(self, stage: str, fn):
         clock = time.thread_time
@@ -50,17 +51,23 @@ class StageClock:
 
     @contextmanager
     def patched(self, targets: dict[str, str]) -> Iterator["StageClock"]:
-        """targets: {"module:attr" or "module:Class.attr": stage}; attributes that do not exist are skipped."""
+        """targets: {"module:attr" or "module:Class.attr": stage}. A target that does not exist (a
+        module, class or function renamed) is skipped and listed in `unmatched`."""
         undo = []
         try:
             for target, stage in targets.items():
                 mod_name, _, path = target.partition(":")
-                owner = importlib.import_module(mod_name)
                 *parents, attr = path.split(".")
-                for p in parents:
-                    owner = getattr(owner, p)
-                original = owner.__dict__.get(attr) if isinstance(owner, type) else getattr(owner, attr, None)
+                try:
+                    owner = importlib.import_module(mod_name)
+                    for p in parents:
+                        owner = getattr(owner, p)
+                except (ImportError, AttributeError):
+                    owner = None
+                original = None if owner is None else (
+                    owner.__dict__.get(attr) if isinstance(owner, type) else getattr(owner, attr, None))
                 if original is None:
+                    self.unmatched.append(target)
                     continue
                 setattr(owner, attr, self._wrap(stage, original))
                 undo.append((owner, attr, original))

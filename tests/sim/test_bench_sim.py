@@ -28,10 +28,12 @@ def _spin(s):
 def test_nested_calls_count_for_their_own_stage_only():
     clock = StageClock()
     original = _Work.__dict__["outer"]
-    targets = {f"{__name__}:_Work.outer": "outer", f"{__name__}:_Work.inner": "inner", f"{__name__}:_Work.absent": "x"}
+    targets = {f"{__name__}:_Work.outer": "outer", f"{__name__}:_Work.inner": "inner", f"{__name__}:_Work.absent": "x",
+               "tagland.no_such_module:f": "y"}
     with clock.patched(targets):
         assert _Work().outer() == 2
-    assert clock.calls == {"outer": 1, "inner": 1}  # an attribute that does not exist is skipped
+    assert clock.calls == {"outer": 1, "inner": 1}  # a target that does not exist is skipped, and listed
+    assert clock.unmatched == [f"{__name__}:_Work.absent", "tagland.no_such_module:f"]
     assert 0.02 <= clock.seconds["outer"] < 0.03 and 0.03 <= clock.seconds["inner"] < 0.04
     assert clock.total_s >= 0.05
     assert _Work.__dict__["outer"] is original  # unpatched after the block
@@ -44,6 +46,7 @@ def test_bench_sim_reports_every_stage_for_both_runs(capsys):
     no_video, video = out["runs"]
     assert (no_video["video"], video["video"]) == (False, True)
     for run in out["runs"]:
+        assert run["unmatched"] == []  # every stage's functions still exist under these names
         assert set(run["stages_ms_per_sim_s"]) == {"physics", "flight_controller", "render", "detect", "observe",
                                                   "pilot", "telemetry", "video", "files", "other"}
         assert run["sim_time_s"] == 1.0 and run["stages_ms_per_sim_s"]["physics"] > 0
