@@ -242,7 +242,8 @@ class DeckLaw:
         g = self._g
         if g is None:
             return Steer(0.0, 0.0, self.config.deck.fast_rate_m_s)
-        pitch, roll = self._pursue(g, veh, self.config.grid.max_tilt_deg)
+        # committed: never lean more than the airframe touches down with (the body would meet the deck first)
+        pitch, roll = self._pursue(g, veh, min(self.config.grid.max_tilt_deg, self.tilt_limit_deg))
         return Steer(pitch, roll, self.config.deck.fast_rate_m_s, self._yaw(g))
 
     def go_around(self, t: float, veh) -> Steer:
