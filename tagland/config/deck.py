@@ -74,8 +74,9 @@ class AirframeConfig(StrictModel):
     skid_front_x_m: float = Field(0.145, ge=-5.0, le=5.0, description="Front end of the skids, m.")
     skid_rear_x_m: float = Field(-0.155, ge=-5.0, le=5.0, description="Rear end of the skids, m.")
     body_half_m: tuple[float, float, float] = Field((0.335, 0.335, 0.075), description="Body box half-extents, m.")
-    tilt_margin_deg: float = Field(5.0, ge=0.0, le=45.0, description="Touchdown tilt limit = the geometric one "
-                                   "minus this (the deck's own tilt, the attitude loop's overshoot).")
+    tilt_margin_deg: float = Field(10.0, ge=0.0, le=45.0, description="Touchdown tilt limit = the geometric one "
+                                   "minus this: in the simulator the body met the deck from ~30 deg at contact (the skid "
+                                   "that lands first turns the vehicle further; the attitude loop overshoots), not 37.")
 
 
 class DeckLawConfig(StrictModel):
