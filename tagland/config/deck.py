@@ -104,7 +104,8 @@ class DeckLawConfig(StrictModel):
                                  "gate_radius_per_m x height (+ gate_sigmas x the position sigma), none beyond 2 r.")
     gate_radius_per_m: float = Field(0.25, ge=0.0, le=5.0, description="Gate radius growth per m of height.")
     gate_sigmas: float = Field(2.0, ge=0.0, le=10.0, description="Position sigmas added to the offset in the gate.")
-    fresh_s: float = Field(0.4, gt=0.0, le=5.0, description="Descend only on an estimate this fresh, s (else hold).")
+    fresh_s: float = Field(0.5, gt=0.0, le=5.0, description="Descend only on a frame stamped this recently, s (else "
+                           "hold): the pilot's 0.1 s tick, a 30 fps frame, and a capture-stamped latency up to 0.3 s.")
     coast_s: float = Field(1.5, gt=0.0, le=10.0, description="Steer on the prediction this long without a frame, s.")
     deck_half_width_m: float = Field(0.5, gt=0.0, le=20.0, description="The deck (board) half width, m.")
     deck_half_length_m: float = Field(1.5, gt=0.0, le=20.0, description="The deck (board) half length, m.")

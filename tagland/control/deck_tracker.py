@@ -34,7 +34,7 @@ class DeckTracker:
         self.track.reset()
         self.filter.reset()
         self.latency.reset()
-        self.last_frame_t: float | None = None  # capture time (estimated) of the newest accepted frame
+        self.last_frame_t: float | None = None  # stamp (arrival) of the newest accepted frame
         self._hint_t: float | None = None
 
     @property
@@ -77,8 +77,8 @@ class DeckTracker:
         if m is None:
             return False
         ok = self.filter.update(m)
-        if ok:
-            self.last_frame_t = capture if self.last_frame_t is None else max(self.last_frame_t, capture)
+        if ok:  # freshness counts from the stamp: a frame is as new as its arrival, whatever the latency
+            self.last_frame_t = stamp if self.last_frame_t is None else max(self.last_frame_t, stamp)
         return ok
 
     def observe_hint(self, t: float, position_ne, velocity_ne, sigma_m: float, sigma_m_s: float) -> bool:

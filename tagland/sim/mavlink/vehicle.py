@@ -2,7 +2,8 @@
 
 One thread, one loop: physics is advanced to the wall clock (sim time = wall time since start),
 the MAVLink server handles what arrived and sends what is due, the onboard camera is rendered
-at 30 Hz and published as an MJPEG stream (`--camera-url`), the truth is logged at 10 Hz.
+at 30 Hz and published as an MJPEG stream (`--camera-url`) `scenario.latency` s later (a slow camera
+link), the truth is logged at 10 Hz.
 Nothing of the pilot runs here: a companion (`tagland fly`) flies it over MAVLink.
 
 The run ends when the vehicle has flown and is disarmed on the ground or the deck (outcome
@@ -17,6 +18,7 @@ import json
 import signal
 import sys
 import time
+from collections import deque
 from collections.abc import Callable
 from pathlib import Path
 
@@ -107,6 +109,7 @@ def serve(
     verdict, ended_at, offboard_t = None, None, None
     t_wall0 = time.monotonic()
     next_frame, next_log = 0.0, 0.0
+    delayed: deque = deque()  # (publish time, frame): frames wait `scenario.latency` before they are served
     max_gap, last_wall, stalls = 0.0, t_wall0, []
     try:
         while True:
@@ -132,8 +135,10 @@ def serve(
                 say(f"tagland sim: touchdown at t={td['t']:.1f} s on the {'deck' if td['on_deck'] else 'ground'}, "
                     f"offset {td['offset']:.2f} m from the board centre")
             if camera is not None and t >= next_frame:
-                camera.publish(world.render_camera(rng))
+                delayed.append((t + scenario.latency, world.render_camera(rng)))  # the camera link's latency
                 next_frame = max(next_frame + 1.0 / CAMERA_HZ, t)
+            while delayed and delayed[0][0] <= t:
+                camera.publish(delayed.popleft()[1])
             if t >= next_log:
                 telem.record(StepRecord(t, vs, _received_target(ap), truth=tr))
                 next_log += 1.0 / LOG_HZ
