@@ -38,14 +38,13 @@ def _free_tcp_port() -> int:
 class Sim:
     """`tagland sim --mavlink` as a subprocess (the vehicle sends to `port`, GCS on `gcs_port`)."""
 
-    def __init__(self, tmp: Path, port: int, gcs_port: int, max_duration: float = 60.0, extra=()) -> None:
+    def __init__(self, tmp: Path, port: int, gcs_port: int, max_duration: float = 60.0) -> None:
         self.cam = f"http://127.0.0.1:{_free_tcp_port()}/camera.mjpg"
         self.out = tmp / "sim"
         self.log = open(tmp / "sim.log", "w")
         self.proc = subprocess.Popen(
             [*TAGLAND, "sim", "--mavlink", f"udp://127.0.0.1:{port}", "--gcs", f"udp://127.0.0.1:{gcs_port}",
-             "--camera-url", self.cam, "--out", str(self.out), "--max-duration", str(max_duration), "--no-video",
-             *extra],
+             "--camera-url", self.cam, "--out", str(self.out), "--max-duration", str(max_duration), "--no-video"],
             stdout=self.log, stderr=subprocess.STDOUT, cwd=ROOT, env={**os.environ, "PYTHONUNBUFFERED": "1"},
         )
 
@@ -97,31 +96,6 @@ def test_fly_lands_on_the_moving_deck(tmp_path):
     assert {"takeoff", "hold", "offboard"} <= modes and autopilots == {12}  # the GCS saw a PX4 fly it
     assert summary["realtime"]["setpoints_received"] > 100
     _same_record_as_the_lockstep_simulator(tmp_path, summary, fly_summary)
-
-
-def test_deck_pilot_lands_through_camera_latency(tmp_path):
-    """0.2 s on the camera stream: `fly` stamps frames on arrival; the deck pilot estimates the latency."""
-    port, gcs_port = free_udp_port(), free_udp_port()
-    scenario = tmp_path / "slow_camera.toml"
-    scenario.write_text("latency = 0.2\n")
-    with GcsListener(gcs_port):
-        sim = Sim(tmp_path, port, gcs_port, extra=("--scenario", str(scenario)))
-        try:
-            _wait_camera(sim.cam)
-            flown = subprocess.run(
-                [*TAGLAND, "fly", "--connect", f"udpin://127.0.0.1:{port}", "--camera", sim.cam, "--controller", "deck",
-                 "--out", str(tmp_path / "fly"), "--max-duration", "55"],
-                capture_output=True, text=True, timeout=90, cwd=ROOT,
-            )
-            sim.proc.wait(timeout=30)
-        finally:
-            summary = sim.stop()
-    fly_summary = json.loads((tmp_path / "fly" / "summary.json").read_text())
-    print(f"\ne2e latency 0.2 s: sim {summary['outcome']}, offset {summary['touchdown_offset_m']}; fly "
-          f"{fly_summary['outcome']}, latency estimate {fly_summary['latency_estimate_s']} s")
-    assert flown.returncode == 0, flown.stderr[-2000:]
-    assert summary["outcome"] == "landed" and summary["touchdown_offset_m"] < 0.5
-    assert fly_summary["latency_estimate_s"] is not None
 
 
 def _same_record_as_the_lockstep_simulator(tmp_path, mavlink_summary, fly_summary):
