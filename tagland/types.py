@@ -72,6 +72,7 @@ class FlightMode(str, Enum):
     MANUAL = "manual"
     TAKEOFF = "takeoff"
     HOLD = "hold"  # PX4 AUTO.LOITER: hold position
+    POSITION = "position"  # PX4 POSCTL: a manual mode (sticks); without RC, stickless
     OFFBOARD = "offboard"
     LAND = "land"
     RTL = "rtl"

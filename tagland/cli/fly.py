@@ -29,6 +29,8 @@ def fly(
     landing_target_frame: str = typer.Option("px4", "--landing-target-frame", help="px4 (LOCAL_NED x/y/z) or ardupilot (BODY_FRD angles)."),
     pilot_limit: float = typer.Option(0.25, "--watchdog-pilot-limit", help="Pilot loop stall limit, s."),
     camera_limit: float = typer.Option(1.0, "--watchdog-camera-limit", help="Camera stall limit, s."),
+    set_failsafe: str = typer.Option(None, "--set-failsafe", help="Let fly set PX4's offboard-loss action (COM_OBL_RC_ACT) "
+                                     "to hold or land for the flight, and put it back after."),
 ) -> None:
     """Fly the landing on PX4 (arm, take off to 8 m, hold, track the board in offboard attitude, land)."""
     from tagland.config import validate
@@ -41,7 +43,7 @@ def fly(
         "controller": controller, "profile": profile, "connect_timeout_s": connect_timeout,
         "camera_timeout_s": camera_timeout, "max_duration_s": max_duration, "on_interrupt": on_interrupt,
         "landing_target_only": landing_target_only, "landing_target_frame": landing_target_frame,
-        "watchdog": {"pilot_limit_s": pilot_limit, "camera_limit_s": camera_limit},
+        "watchdog": {"pilot_limit_s": pilot_limit, "camera_limit_s": camera_limit}, "set_failsafe": set_failsafe,
     }, "fly")
     try:
         summary = run(cfg)

@@ -52,6 +52,8 @@ def sim(
     mavlink: Optional[str] = typer.Option(None, "--mavlink", metavar="URL", help="Serve the simulator in real time as a PX4 MAVLink vehicle at URL."),
     gcs: Optional[str] = typer.Option(None, "--gcs", metavar="URL", help="With --mavlink: the ground-station link, or none [default: udp://127.0.0.1:14550, as PX4 SITL]."),
     camera_url: Optional[str] = typer.Option(None, "--camera-url", metavar="URL", help="With --mavlink: stream the onboard camera at URL (MJPEG over HTTP)."),
+    px4_param: Optional[list[str]] = typer.Option(None, "--px4-param", metavar="NAME=VALUE", help="With --mavlink: set a PX4 parameter of the vehicle (repeatable; PX4's defaults otherwise)."),
+    refuse_arming: Optional[str] = typer.Option(None, "--refuse-arming", metavar="TEXT", help="With --mavlink: refuse arming as a failed PX4 preflight check, with TEXT as its STATUSTEXT."),
 ) -> int:
     """Fly the paper's scenario end to end: take off, find the board on the moving rover, land on it.
 
@@ -69,13 +71,14 @@ def sim(
     from tagland.config.pilot import pilot_config
 
     pilot_config(sc.controller, sc.profile)  # unknown preset -> one line, before anything runs
-    if (gcs or camera_url) and not mavlink:
-        raise UserError("--gcs/--camera-url: only with --mavlink URL")
+    if (gcs or camera_url or px4_param or refuse_arming) and not mavlink:
+        raise UserError("--gcs/--camera-url/--px4-param/--refuse-arming: only with --mavlink URL")
     if mavlink:
-        from tagland.sim.mavlink.vehicle import serve
+        from tagland.sim.mavlink.vehicle import parse_px4_params, serve
 
         gcs = DEFAULT_GCS_URL if gcs is None else (None if gcs.strip().lower() == "none" else gcs)
-        summary = serve(sc, mavlink_url=mavlink, gcs_url=gcs, camera_url=camera_url, out_dir=out)
+        summary = serve(sc, mavlink_url=mavlink, gcs_url=gcs, camera_url=camera_url, out_dir=out,
+                        px4_params=parse_px4_params(px4_param or []), arm_refusal=refuse_arming)
         typer.echo(f"tagland sim --mavlink: {summary.get('outcome', 'done')}", err=True)
         return 0
 

@@ -48,15 +48,15 @@ def _fit_camera(camera, cfg: FlyConfig, w: int, h: int):
     return camera.scaled(w, h)  # the default camera's field of view at this resolution
 
 
-def _pilot_for(cfg: FlyConfig, hover: float | None):
+def _pilot_for(cfg: FlyConfig, touchdown_thrust: float | None):
+    """The pilot preset, its touchdown thrust (`thrust.min_thrust`) the vehicle's MPC_MANTHR_MIN when
+    it has one: PX4 detects landing in OFFBOARD only at or below MPC_MANTHR_MIN + 0.01."""
     from tagland.config.pilot import pilot_config
     from tagland.control.pilot import Pilot
 
-    base = pilot_config(cfg.controller, cfg.profile)
     over = None
-    if hover is not None and cfg.use_vehicle_hover:
-        t = base.thrust
-        over = {"thrust": {"hover_thrust": min(max(hover, t.hover_min), t.hover_max)}}
+    if touchdown_thrust is not None:
+        over = {"thrust": {"min_thrust": touchdown_thrust}}
     return Pilot(pilot_config(cfg.controller, cfg.profile, over, source="fly"))
 
 
@@ -73,6 +73,7 @@ async def fly_async(cfg: FlyConfig, pilot_factory=None, say=None) -> dict:
     from tagland import __version__
     from tagland.companion.camera_source import CameraSource
     from tagland.companion.mavsdk_link import MavsdkLink, quiet_mavsdk_logs
+    from tagland.companion.px4_setup import read_and_check, restore
 
     say = say or (lambda s: print(s, file=sys.stderr, flush=True))
     check_connect_url(cfg.connect)
@@ -80,30 +81,38 @@ async def fly_async(cfg: FlyConfig, pilot_factory=None, say=None) -> dict:
     camera, board = _vision_setup(cfg)
     quiet_mavsdk_logs(lambda level, text: None)
     source = CameraSource.open(cfg.camera, timeout_s=cfg.camera_timeout_s)
-    link = None
+    link = setup = None
     tmp = None
     try:
         first = source.latest()
         camera = _fit_camera(camera, cfg, first.image.shape[1], first.image.shape[0])
         link = await MavsdkLink.connect(cfg.connect, timeout_s=cfg.connect_timeout_s)
         say(f"tagland fly: autopilot on {cfg.connect}, camera {cfg.camera} ({camera.size[0]}x{camera.size[1]})")
-        if out is not None:
-            tmp = make_staging_dir(out)
         if cfg.landing_target_only:
             from tagland.companion.landing_target_loop import run_landing_target
 
+            if out is not None:
+                tmp = make_staging_dir(out)
             summary = await run_landing_target(cfg, link, source, camera, board, say)
         else:
-            hover = await link.hover_thrust()
-            pilot = pilot_factory(cfg, hover) if pilot_factory else _pilot_for(cfg, hover)
+            setup = await read_and_check(link.param, cfg.set_failsafe, say)  # UserError before anything is armed
+            if out is not None:
+                tmp = make_staging_dir(out)
+            td = setup.touchdown_thrust()
+            pilot = pilot_factory(cfg, td) if pilot_factory else _pilot_for(cfg, td)
             from tagland.companion.fly_loop import FlightLoop
 
-            loop = FlightLoop(cfg, link, source, camera, board, pilot, tmp, say)
-            loop.hover_from_vehicle = hover
+            loop = FlightLoop(cfg, link, source, camera, board, pilot, tmp, say, setup)
             try:
                 summary = await loop.run()
             finally:
                 loop.finish()
+            not_restored = await restore(link.param, setup, link.connected)
+            setup.changed.clear()
+            summary["realtime"].update(px4_parameters=setup.values, px4_notes=setup.notes,
+                                       px4_not_restored=not_restored)
+            if not_restored:
+                summary["outcome_reason"] = f"{summary['outcome_reason']}; " + "; ".join(not_restored)
         summary["version"] = __version__
         summary["realtime"]["config"] = cfg.model_dump()
         if tmp is not None and (tmp / "telemetry.csv").exists():
@@ -118,6 +127,8 @@ async def fly_async(cfg: FlyConfig, pilot_factory=None, say=None) -> dict:
             raise FlyError(summary["outcome_reason"])
         return summary
     finally:
+        if link is not None and setup is not None and setup.changed:  # stopped early: still put them back
+            await restore(link.param, setup, link.connected)
         if link is not None:
             await link.close()
         source.close()

@@ -1,7 +1,8 @@
 """The flight itself: pilot task at `pilot_hz` + vision thread + watchdog thread, until it ends.
 
 Ends (the summary's `outcome`):
-- `landed`: the pilot reached `landed` and the vehicle disarmed;
+- `landed`: the pilot reached `landed` and the vehicle disarmed (PX4's land detector and auto-disarm,
+  or the touchdown guard's command, flight/touchdown_guard.py, with its evidence in `touchdown_guard`);
 - `aborted`: the pilot gave up (HOLD or LAND where it is, as configured) and the vehicle obeyed;
 - `timeout`: `max_duration_s` passed; levelled and left offboard into HOLD;
 - `watchdog`: the pilot loop or the camera stalled; the watchdog levelled, then HOLD;
@@ -24,7 +25,10 @@ from tagland.companion.watchdog import Watchdog
 from tagland.flight.core import FlightCore
 from tagland.flight.record import Telemetry
 from tagland.flight.summary import FlightSummary, Outcome, latency_of, transitions_of
-from tagland.types import AttitudeSetpoint
+from tagland.flight.touchdown_guard import TouchdownGuard
+from tagland.types import AttitudeSetpoint, LandSetpoint, PilotState
+
+_BEFORE_OFFBOARD = (PilotState.INIT, PilotState.TAKEOFF, PilotState.SEARCH)
 
 HISTORY_HZ = 50.0
 ERROR_OUTCOMES = {Outcome.TIMEOUT, Outcome.WATCHDOG, Outcome.LINK_LOST, Outcome.REFUSED, Outcome.INTERRUPTED,
@@ -32,15 +36,18 @@ ERROR_OUTCOMES = {Outcome.TIMEOUT, Outcome.WATCHDOG, Outcome.LINK_LOST, Outcome.
 
 
 class FlightLoop:
-    def __init__(self, cfg, link, source, camera, board, pilot, log_dir: Path | None, say) -> None:
+    def __init__(self, cfg, link, source, camera, board, pilot, log_dir: Path | None, say, setup=None) -> None:
         self.cfg, self.link, self.pilot, self.say = cfg, link, pilot, say
+        self.setup = setup  # companion/px4_setup.Px4Setup: the vehicle's parameters
+        self.guard = TouchdownGuard(setup.guard_limits() if setup is not None else None)
+        self._disarm_t: float | None = None
         self.t0 = time.monotonic()
         self.watchdog = Watchdog(cfg.watchdog, link.level_now, link.hold_now, link.lock_out, lambda: link.last_attitude)
         self.vision = VisionWorker(source, camera, board, link.state, self.t0, cfg.decimate,
                                    on_frame=self.watchdog.feed_camera)
         self.log = Telemetry(log_dir / "telemetry.csv") if log_dir is not None else None
         self.core = FlightCore(pilot, self.log)
-        self.hover_from_vehicle: float | None = None
+        self.hover_from_vehicle: float | None = None  # ATTITUDE_TARGET thrust at steady speed, seeded into the pilot
         self.steps = 0
         self.max_step_gap_s = 0.0
         self.ended_t: float | None = None
@@ -107,8 +114,9 @@ class FlightLoop:
                 await asyncio.get_running_loop().run_in_executor(None, self.watchdog.tripped.wait, 5.0)
                 return Outcome.WATCHDOG, ""
             if self.link.link_lost.is_set():
+                loss = self.setup.notes[-1] if self.setup is not None and self.setup.notes else "offboard loss"
                 return Outcome.LINK_LOST, (f"link lost: no heartbeat from the autopilot on {self.link.url}; "
-                                     "the vehicle's own failsafe takes over (PX4: offboard loss -> Hold)")
+                                           f"the vehicle's own failsafe takes over (PX4: {loss})")
             if self.vision.error == "camera stream ended" and not self.watchdog.active:
                 return Outcome.CAMERA, "camera stream ended"
             now = time.monotonic()
@@ -117,6 +125,8 @@ class FlightLoop:
             last_step = now
             t = now - self.t0
             vs = self.link.state()
+            self._seed_hover()
+            self._now = (t, vs)
             await self.core.step(t, vs, self._observe, self._apply)
             st = self.pilot.status
             self.steps += 1
@@ -144,10 +154,38 @@ class FlightLoop:
     def _observe(self, vs, history):
         return dataclasses.replace(self.vision.observation(vs), vehicle_history=history)
 
-    def _apply(self, sp):
+    async def _apply(self, sp):
+        sp = await self._guard(*self._now, self.pilot.status.state, sp)
         if not isinstance(sp, AttitudeSetpoint):
             self.watchdog.set_active(False)  # leaving offboard: a mode command may wait for its ACK
-        return self.link.apply(sp)
+        await self.link.apply(sp)
+
+    def _seed_hover(self) -> None:
+        """Until OFFBOARD, seed the pilot's vertical loop with the thrust PX4 commands to hover (the latest
+        steady HOLD / TAKEOFF second, companion/px4_feedback.py)."""
+        if not self.cfg.use_vehicle_hover:
+            return
+        if self.pilot.status.state not in _BEFORE_OFFBOARD or self.link.offboard_engaged:
+            return
+        h = self.link.feedback.hover_from_hold()
+        vertical = getattr(self.pilot, "vertical", None)  # the pilot's vertical-speed loop (control/thrust.py)
+        if h is not None and vertical is not None:
+            t = self.pilot.config.thrust
+            vertical.hover = min(max(h, t.hover_min), t.hover_max)
+            self.hover_from_vehicle = round(h, 4)
+
+    async def _guard(self, t: float, vs, state, sp):
+        """The touchdown guard (flight/touchdown_guard.py): LAND instead of the pilot's setpoint, or a disarm."""
+        act = self.guard.update(t, state, vs)
+        if act is None:
+            return sp
+        if act.kind == "land":
+            return LandSetpoint()
+        if self._disarm_t is None or t - self._disarm_t > 2.0:  # again if PX4 refused it
+            self._disarm_t = t
+            self.say(f"tagland fly: t={t:6.1f} s  {act.reason}")
+            await self.link.disarm(force=act.kind == "force_disarm")
+        return sp
 
     def _announce(self, st) -> None:
         for tr in st.transitions:
@@ -191,6 +229,9 @@ class FlightLoop:
                 "detect_ms_max": round(1000 * v.detect_max_s, 2),
                 "max_frame_gap_s": round(v.max_frame_gap_s, 4),
                 "hover_thrust_from_vehicle": self.hover_from_vehicle,
+                "touchdown_guard": [{"t": round(t, 3), "action": a.kind, "reason": a.reason}
+                                    for t, a in self.guard.actions],
+                "statustext": [(round(m - self.t0, 3), sev, text) for m, sev, text in self.link.feedback.statustexts[-50:]],
                 "watchdog": None if trip is None else {
                     "reason": trip.reason, "action": trip.action,
                     "reaction_s": round(trip.tripped_mono - trip.stalled_mono, 4),

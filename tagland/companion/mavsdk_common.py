@@ -41,6 +41,7 @@ def mode_of(fm) -> FlightMode:
     return {
         "TAKEOFF": FlightMode.TAKEOFF, "HOLD": FlightMode.HOLD, "OFFBOARD": FlightMode.OFFBOARD,
         "LAND": FlightMode.LAND, "RETURN_TO_LAUNCH": FlightMode.RTL, "MANUAL": FlightMode.MANUAL,
+        "POSCTL": FlightMode.POSITION,
     }.get(name, FlightMode.UNKNOWN)
 
 

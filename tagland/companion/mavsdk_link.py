@@ -10,6 +10,12 @@
   without a recent setpoint stream), then `offboard.start()`.
 - `level_now(...)` / `hold_now()`: synchronous, thread-safe, for the watchdog thread; after
   `lock_out()` the pilot's setpoints are ignored, so a late step cannot undo the watchdog.
+- PX4's STATUSTEXT is logged (`statustexts`; the last failure goes into refusals' error lines),
+  RC presence is watched (a mode PX4 enters by itself is "chosen by a human" only with RC), and
+  ATTITUDE_TARGET's thrust is kept (`hover_from_hold()`: what PX4 commands to hover in HOLD).
+- offboard entry: MAVSDK clears its setpoint on every heartbeat while the vehicle is not in
+  OFFBOARD, so `offboard.start()` may answer NO_SETPOINT_SET: the setpoint is sent again and the
+  start retried, up to `OFFBOARD_START_TRIES` times.
 
 One `Offboard` plugin object serves both paths: MAVSDK re-sends the last setpoint of each
 plugin instance at 20 Hz, so a second instance would keep re-sending a stale attitude.
@@ -36,6 +42,7 @@ from tagland.types import (
     VehicleState,
 )
 
+from tagland.companion.px4_feedback import Px4Feedback
 from tagland.companion.mavsdk_common import (  # noqa: F401 (re-exported: fly and the CLI import them from here)
     OFFBOARD_CONFIRM_S,
     FlyError,
@@ -43,6 +50,9 @@ from tagland.companion.mavsdk_common import (  # noqa: F401 (re-exported: fly an
     mode_of,
     quiet_mavsdk_logs,
 )
+
+
+OFFBOARD_START_TRIES = 5
 
 
 class MavsdkLink:
@@ -78,6 +88,7 @@ class MavsdkLink:
         self._vs = VehicleState()  # the latest of every stream; time_s: stamped by the caller on its clock
         self._seen: set[str] = set()
         self._tasks: list[asyncio.Task] = []
+        self.feedback = Px4Feedback(system, self.state, self.events)
 
     # ---- connecting -------------------------------------------------------------------------
 
@@ -132,9 +143,15 @@ class MavsdkLink:
             "landed": (tel.subscribe_landed_state, lambda s: put(landed=s.name == "ON_GROUND")),
             "mode": (tel.subscribe_flight_mode, lambda fm: put(mode=mode_of(fm))),
         }
+        fb = self.feedback
+        streams.update({
+            "statustext": (tel.subscribe_status_text, fb.on_statustext),
+            "rc": (tel.subscribe_rc_status, fb.on_rc_status),
+        })
         for name, (sub, fn) in streams.items():
             self._tasks.append(asyncio.ensure_future(self._consume(name, sub(), fn)))
         self._tasks.append(asyncio.ensure_future(self._watch_connection()))
+        self._tasks.append(asyncio.ensure_future(fb.watch_attitude_target()))
 
     async def _consume(self, name: str, gen, fn) -> None:
         async for item in gen:
@@ -156,14 +173,6 @@ class MavsdkLink:
     def position_ned(self) -> tuple[float, float, float]:
         return self._vs.position_ned
 
-    async def hover_thrust(self) -> float | None:
-        """PX4's MPC_THR_HOVER, if the vehicle has it (seeds the pilot's vertical-speed loop)."""
-        try:
-            value = await asyncio.wait_for(self.param.get_param_float("MPC_THR_HOVER"), 3.0)
-        except Exception:  # noqa: BLE001 (ParamError, timeout: the pilot's default stays)
-            return None
-        return float(value) if math.isfinite(value) and 0.0 < value < 1.0 else None
-
     # ---- setpoints --------------------------------------------------------------------------
 
     async def _call(self, fn, *args):
@@ -178,13 +187,16 @@ class MavsdkLink:
             return
         vs = self.state()
         command = mode_command(sp, vs, self._last_mode_cmd)  # the same rule as the simulator's path
+        doing = type(sp).__name__.removesuffix("Setpoint").lower()
         try:
             if isinstance(sp, AttitudeSetpoint):
                 await self._attitude(sp, vs, start_offboard=command is AttitudeSetpoint)
             elif command is TakeoffSetpoint:
                 await self.action.set_takeoff_altitude(float(sp.altitude_m))
                 if not vs.armed:
+                    doing = "arming"
                     await self.action.arm()
+                doing = "takeoff"
                 await self.action.takeoff()
                 self._mode_cmd(TakeoffSetpoint)
             elif command is HoldSetpoint:
@@ -194,7 +206,9 @@ class MavsdkLink:
                 await self.action.land()
                 self._mode_cmd(LandSetpoint)
         except ActionError as exc:
-            raise FlyError(f"PX4 refused {type(sp).__name__.removesuffix('Setpoint').lower()}: {exc.result.name}") from None
+            await asyncio.sleep(0.3)  # PX4 sends the reason right after the refusal
+            why = self.feedback.last_failure(since=time.monotonic() - 5.0)
+            raise FlyError(f"PX4 refused {doing}: {exc.result.name}" + (f" ({why})" if why else "")) from None
         except OffboardError as exc:
             raise FlyError(f"offboard: {exc.result.name}") from None
 
@@ -212,8 +226,7 @@ class MavsdkLink:
             self._seen_offboard = True
             return
         if self._seen_offboard:  # we were in OFFBOARD and PX4 left it without being asked
-            raise FlyError(f"PX4 left offboard by itself (now {vs.mode.value}): a failsafe or a human took over; "
-                           "tagland stops commanding")
+            await self._left_offboard(vs)
         now = time.monotonic()
         if self._offboard_start_mono is not None and now - self._offboard_start_mono < OFFBOARD_CONFIRM_S:
             return  # started: the heartbeat (1 Hz on PX4) will show OFFBOARD soon
@@ -223,19 +236,54 @@ class MavsdkLink:
             self._prestream_t0 = now  # PX4 wants a setpoint stream before the switch
         if now - self._prestream_t0 < self.prestream_s:
             return
-        for attempt in range(3):
+        retry = (OffboardResult.COMMAND_DENIED, OffboardResult.TIMEOUT, OffboardResult.BUSY,
+                 OffboardResult.NO_SETPOINT_SET)
+        last = None
+        for attempt in range(OFFBOARD_START_TRIES):
             try:
-                await self._call(self._offboard.start)
+                await self._call(self._offboard_start_blocking)
                 self._offboard_start_mono = time.monotonic()
                 self._last_mode_cmd = AttitudeSetpoint
                 self.events.append((time.monotonic(), "offboard started"))
                 return
             except OffboardError as exc:
-                if exc.result not in (OffboardResult.COMMAND_DENIED, OffboardResult.TIMEOUT, OffboardResult.BUSY):
+                if exc.result not in retry:
                     raise
-                self.events.append((time.monotonic(), f"offboard start refused ({exc.result.name}), retry"))
+                last = exc.result.name
+                self.events.append((time.monotonic(), f"offboard start refused ({last}), setpoint resent, retry"))
                 await asyncio.sleep(0.1)
-        raise FlyError("PX4 refused offboard 3 times: is the setpoint stream reaching it?")
+                await self._call(self._set_attitude_blocking, sp)  # MAVSDK may have cleared it on a heartbeat
+        failure = self.feedback.last_failure(since=self._prestream_t0 or 0.0)
+        raise FlyError(f"PX4 refused offboard {OFFBOARD_START_TRIES} times (last: {last})"
+                       + (f": {failure}" if failure else ": is the setpoint stream reaching it?"))
+
+    def _offboard_start_blocking(self) -> None:
+        self._offboard.start()
+
+    async def _left_offboard(self, vs: VehicleState) -> None:
+        """PX4 left OFFBOARD by itself. A mode no human chose (Return; Position or a manual mode
+        without RC, i.e. stickless) is not safe over a moving deck: command HOLD. Then stop."""
+        unattended = vs.mode == FlightMode.RTL or (  # UNKNOWN: Altitude, Stabilized, Acro... (manual)
+            vs.mode in (FlightMode.POSITION, FlightMode.MANUAL, FlightMode.UNKNOWN) and not self.feedback.rc_available)
+        why = self.feedback.last_failure(since=(self._offboard_start_mono or 0.0))
+        what = f"PX4 left offboard by itself (now {vs.mode.value}{'; ' + why if why else ''})"
+        if unattended:
+            self.lock_out()
+            done = await self._call(self.hold_now)
+            raise FlyError(f"{what}, a mode no human chose ({'no RC' if not self.feedback.rc_available else 'automatic'}): "
+                           f"{done.upper()} commanded; tagland stops commanding")
+        raise FlyError(f"{what}: a failsafe or a human took over; tagland stops commanding")
+
+    async def disarm(self, force: bool) -> None:
+        """Disarm; `force` disarms even where PX4 does not think it has landed (MAVSDK kill:
+        MAV_CMD_COMPONENT_ARM_DISARM with 21196)."""
+        from mavsdk.plugins.action import ActionError
+
+        self.events.append((time.monotonic(), "force-disarm commanded" if force else "disarm commanded"))
+        try:
+            await (self.action.kill() if force else self.action.disarm())
+        except ActionError as exc:  # the guard asks again on its next action; the log says why
+            self.events.append((time.monotonic(), f"disarm refused: {exc.result.name}"))
 
     @property
     def offboard_engaged(self) -> bool:

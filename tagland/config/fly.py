@@ -45,7 +45,12 @@ class FlyConfig(StrictModel):
     max_duration_s: float = Field(600.0, gt=0.0, le=7200.0, description="Give up (HOLD) after this long, s.")
     on_interrupt: Literal["hold", "land"] = Field("hold", description="Ctrl-C leaves offboard into this mode.")
     use_vehicle_hover: bool = Field(
-        True, description="Seed the pilot's hover thrust with the vehicle's MPC_THR_HOVER (as PX4 knows it)."
+        True, description="Seed the pilot's hover thrust with the thrust PX4 commands while it holds still in HOLD "
+        "(ATTITUDE_TARGET), measured before the switch to OFFBOARD (MPC_THR_HOVER is a static parameter)."
+    )
+    set_failsafe: Literal["hold", "land"] | None = Field(
+        None, description="If the vehicle's COM_OBL_RC_ACT is not Hold (5) or Land (4), set it to this for the flight "
+        "and put it back at exit (otherwise fly refuses to start)."
     )
     decimate: float = Field(1.0, ge=1.0, le=4.0, description="Detector quad_decimate for full-frame acquisition.")
     landing_target_only: bool = Field(False, description="Only send LANDING_TARGET; never arm or fly offboard.")

@@ -138,7 +138,12 @@ class ThrustConfig(StrictModel):
         0.1, ge=0.0, le=5.0, description="Hover-estimate adaptation per m of integrated speed error: a slow "
         "integrator, time constant kp/ki = 2 s (PX4: MPC_Z_VEL_I_ACC 2 m/s^2 per m x 0.5/g)."
     )
-    min_thrust: float = Field(0.1, ge=0.0, lt=1.0, description="Thrust floor (keeps the rotors spinning).")
+    min_thrust: float = Field(
+        0.08, ge=0.0, lt=1.0, description="Thrust floor (keeps the rotors spinning), also the touchdown thrust. PX4 "
+        "detects landing in OFFBOARD attitude only at or below MPC_MANTHR_MIN + 0.01 (default 0.08 + 0.01; "
+        "MulticopterLandDetector::_get_maybe_landed_state): PX4's default MPC_MANTHR_MIN; `tagland fly` takes the "
+        "vehicle's own."
+    )
     max_thrust: float = Field(0.9, gt=0.0, le=1.0, description="Thrust ceiling.")
     climb_rate_m_s: float = Field(1.0, gt=0.0, le=5.0, description="Climb rate back to search altitude, m/s.")
 

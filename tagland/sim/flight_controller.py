@@ -14,24 +14,16 @@ Structure follows PX4's multicopter stack (mc_pos_control -> mc_att_control -> m
   and an integrator strong enough to hold the attitude against the rotor-drag pitching moment
   (rotors 0.125 m above the CoM: ~0.4 N m per m/s of airspeed);
 - control allocation: least-squares inverse of the rotor effectiveness matrix, desaturated by
-  shifting collective thrust (roll/pitch first), motor commands linear in thrust
-  (PX4's THR_MDL_FAC compensation of the w^2 thrust curve).
+  shifting collective thrust (roll/pitch first); the collective through PX4's THR_MDL_FAC and the
+  Gazebo motor model (sim/thrust_model.py). The model hovers at `hover` (~0.41), where PX4's
+  hover-thrust estimator converges; a client reads the parameter MPC_THR_HOVER (0.5).
 
-Normalised collective thrust (offboard attitude targets, 0..1) means what it means to PX4 SITL
-flying this Gazebo model with THR_MDL_FAC = 0: the motor command equals the thrust command and the
-motor plugin spins the rotor at w = 1500 u + 100 rad/s, so the collective force is
-6 * motorConstant * (1500 u + 100)^2. The model hovers at `params.hover_thrust` (~0.41); PX4's
-hover-thrust estimator converges there, so the position modes use it directly.
-
-Modes: takeoff (climb at MPC_TKO_SPEED 1.5 m/s to the altitude, then hold), hold (position),
-offboard attitude, land (hold the horizontal position where LAND was commanded, descend at
-MPC_LAND_SPEED 0.7 m/s, detect touchdown, disarm after COM_DISARM_LAND 2 s). Offboard loss: if no
-target arrives for COM_OF_LOSS_T (1 s), fail safe to `offboard_loss_action` (hold or land).
-
-Land detector after PX4's MulticopterLandDetector: ground contact (no vertical motion, horizontal
-speed < LNDMC_XY_VEL_MAX 1.5 m/s, while in LAND or below 60 % of the min..hover thrust range) for
-0.35 s, then maybe-landed (below 30 % of that range, rates < LNDMC_ROT_MAX 20 deg/s) for 0.25 s,
-then landed after 0.3 s more; disarm COM_DISARM_LAND later. It runs in every mode, as in PX4.
+PX4 parameters are read live from `px4` (sim/px4_params.PX4Params; the MAVLink server serves them).
+Modes: takeoff (MPC_TKO_SPEED; done within NAV_MC_ALT_RAD, then hold at the take-off altitude),
+hold, position (POSCTL without sticks: hold), offboard attitude, land (PX4's LAND speed profile,
+sim/px4_navigator.py), return (home at the current altitude, then land). Offboard loss: PX4's chain
+from COM_OBL_RC_ACT (flight/failsafe.py). Arming can be refused (`arm_refusal`). Land detector:
+PX4's (sim/land_detector.py), in every mode; auto-disarm COM_DISARM_LAND after landed.
 
 State estimate (PX4's EKF stands in between truth and control): truth plus a constant attitude
 bias drawn from the seed (std 0.3 deg on roll and pitch, an IMU-alignment error) and slowly
@@ -48,10 +40,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from tagland.flight.failsafe import offboard_lost, setpoint_overdue
+from tagland.flight.failsafe import offboard_loss_action, offboard_lost, setpoint_overdue
 from tagland.frames import R_to_euler, cross, euler_to_R
 from tagland.sim.hexacopter import HexacopterParams
-from tagland.sim.px4_params import FlightControllerParams
+from tagland.sim.land_detector import LandDetectorInput, MulticopterLandDetector
+from tagland.sim.px4_navigator import land_speed, takeoff_reached
+from tagland.sim.px4_params import FlightControllerParams, PX4Params
+from tagland.sim.thrust_model import ThrustModel
 from tagland.types import FlightMode, VehicleState
 
 # PX4's loop rates as PX4 SITL runs them on Gazebo Classic, whose worlds step at 250 Hz and whose
@@ -78,9 +73,15 @@ class FlightController:
     """PX4-like autopilot. `update(t, kin)` runs the whole cascade once and returns motor commands."""
 
     def __init__(self, params: HexacopterParams, fc: FlightControllerParams | None = None, seed: int = 0,
-                 dt: float = 1.0 / RATE_HZ):
+                 dt: float = 1.0 / RATE_HZ, px4: PX4Params | None = None, arm_refusal: str | None = None,
+                 position_without_rc: bool = False):
         self.p = params
         self.c = fc or FlightControllerParams()
+        self.px4 = px4 or PX4Params()
+        self.thrust_model = ThrustModel(params, self.px4)
+        self.arm_refusal = arm_refusal  # e.g. "Preflight Fail: ekf2 missing data": arming is refused
+        self.position_without_rc = position_without_rc  # offboard loss 0 -> POSCTL (PX4 <= 1.16.0)
+        self.failsafe: str | None = None  # the last offboard-loss chain taken, in words
         self.dt = dt
         # Body-frame FRD rotor geometry relative to the CoM, and the allocation matrix.
         S = np.array([1.0, -1.0, -1.0])
@@ -91,7 +92,7 @@ class FlightController:
         self.alloc = np.linalg.pinv(A)  # 6x4: [F, tx, ty, tz] -> rotor thrusts
         self.J = np.array(params.inertia_flu) * np.outer(S, S)  # FLU -> FRD
         self.f_max = params.max_rotor_thrust
-        self.hover = params.hover_thrust
+        self.land_detector = MulticopterLandDetector(self.px4, self.hover)
         rng = np.random.default_rng([seed, 0xFC])
         b = np.radians(self.c.attitude_bias_std_deg) * rng.normal(size=2)
         self.R_bias = euler_to_R(b[0], b[1], 0.0)
@@ -112,8 +113,8 @@ class FlightController:
         self._vel_int = np.zeros(3)
         self._collective = 0.0
         self._est: Kinematics | None = None
-        self._gc_t = self._ml_t = self._ld_t = 0.0  # land detector timers
         self.ground_contact = False
+        self._vz_sp: float | None = None  # the position loop's vertical velocity setpoint (NED)
         self._landed_at = None
         self._takeoff_t = -1e9
         self.events: list[tuple[float, str]] = []
@@ -140,20 +141,23 @@ class FlightController:
         )
 
     def arm(self) -> bool:
+        if self.arm_refusal is not None and not self.armed:
+            return False  # PX4: preflight check failed (commander answers TEMPORARILY_REJECTED)
         if not self.armed:
             self.armed = True
             if self._est is not None and self.landed:
                 self.home = self._est.pos.copy()  # PX4 sets home where it arms
-            if self.landed:  # armed on the ground (MAVSDK arms, then takes off): COM_DISARM_PRFLT 10 s
-                self._landed_at = self.now + 10.0 - self.c.disarm_after_land
+            if self.landed:  # armed on the ground (MAVSDK arms, then takes off): COM_DISARM_PRFLT
+                self._landed_at = self.now + self.px4["COM_DISARM_PRFLT"] - self.px4["COM_DISARM_LAND"]
             self._rate_i_f = [0.0, 0.0, 0.0]
             self._vel_int[:] = 0.0
             self._log("armed")
         return True
 
-    def disarm(self) -> bool:
-        if self.armed and not self.landed:
-            return False  # PX4 refuses to disarm in flight (without force)
+    def disarm(self, force: bool = False) -> bool:
+        # PX4 Commander::disarm: refused unless landed or maybe-landed, or forced (param2 21196)
+        if self.armed and not force and not (self.landed or self.land_detector.maybe_landed.state):
+            return False
         self.armed = False
         self._log("disarmed")
         return True
@@ -167,6 +171,7 @@ class FlightController:
         self._takeoff_alt = float(altitude_m)
         self._yaw_sp = R_to_euler(self._est.R)[2]
         self.landed = False
+        self.land_detector.reset()
         self._takeoff_t = self.now
         return True
 
@@ -183,6 +188,21 @@ class FlightController:
         self._pos_sp = self._est.pos.copy()
         return True
 
+    def position_mode(self) -> bool:
+        """POSCTL as a GCS commands it; without RC its sticks are centred: hold."""
+        if self._est is None:
+            return False
+        self._enter_hold()
+        self._set_mode(FlightMode.POSITION)
+        return True
+
+    def return_to_launch(self) -> bool:
+        if self._est is None or not self.armed or self.landed:
+            return False
+        self._set_mode(FlightMode.RTL)
+        self._pos_sp = np.array([self.home[0], self.home[1], self._est.pos[2]])
+        return True
+
     def set_attitude_target(self, roll: float, pitch: float, yaw: float, thrust: float, t: float) -> None:
         vals = (roll, pitch, yaw, thrust)
         if not all(math.isfinite(v) for v in vals):
@@ -191,7 +211,7 @@ class FlightController:
         self._target_t = t
 
     def start_offboard(self) -> bool:
-        if not self.armed or self._target is None or setpoint_overdue(self._target_t, self.now, self.c.offboard_loss_timeout):
+        if not self.armed or self._target is None or setpoint_overdue(self._target_t, self.now, self.px4["COM_OF_LOSS_T"]):
             return False
         self._set_mode(FlightMode.OFFBOARD)
         return True
@@ -215,9 +235,10 @@ class FlightController:
             self._collective = 0.0
             self._pos_due = 0.0
             return [0.0] * 6
-        if offboard_lost(self.mode, self._target_t, t, self.c.offboard_loss_timeout):
-            self._log("offboard lost")
-            self.land() if self.c.offboard_loss_action == "land" else self._enter_hold()
+        if offboard_lost(self.mode, self._target_t, t, self.px4["COM_OF_LOSS_T"]):
+            self._offboard_lost()
+            if not self.armed:
+                return [0.0] * 6
 
         if self.mode == FlightMode.OFFBOARD:
             r, p, y, thrust = self._target
@@ -231,7 +252,11 @@ class FlightController:
                 self._pos_mode = self.mode
                 self._pos_due = t + 1.0 / POSITION_HZ
             R_sp, collective = self._pos_out
+            if self.landed:  # mc_pos_control idles on the ground (TakeoffHandling: no take-off asked for)
+                collective = 0.0
         self._land_detector(est, collective)
+        if not self.armed:
+            return [0.0] * 6
         if self.ground_contact and self.mode == FlightMode.LAND:
             R_sp = euler_to_R(0.0, 0.0, self._yaw_sp)  # PX4 stops horizontal control on ground contact
         if self.landed:
@@ -239,23 +264,27 @@ class FlightController:
         self._collective = collective
         self._R_sp = R_sp
         tx, ty, tz = self._attitude_rate_control(est, R_sp)
-        return self._allocate(self.force_of_thrust(collective) if collective > 0 else 0.0, tx, ty, tz)
+        return self._allocate(self.thrust_model.force(collective) if collective > 0 else 0.0, tx, ty, tz)
 
     def _position_control(self, k: Kinematics) -> tuple[np.ndarray, float]:
         c, dt = self.c, 1.0 / POSITION_HZ
         sp = self._pos_sp
         if self.mode == FlightMode.TAKEOFF:
             target_z = self.home[2] - self._takeoff_alt
-            if abs(k.pos[2] - target_z) < 0.1:
+            if takeoff_reached(self.px4, k.pos[2] - target_z):  # then loiter at the take-off altitude
                 self._log("takeoff done")
                 self._enter_hold()
+                self._pos_sp[2] = target_z
             v_sp = np.array([c.xy_p * (sp[0] - k.pos[0]), c.xy_p * (sp[1] - k.pos[1]), 0.0])
-            v_sp[2] = max(-c.takeoff_speed, min(c.z_vel_max_dn, c.z_p * (target_z - k.pos[2])))
+            v_sp[2] = max(-c.takeoff_speed, min(self.px4["MPC_Z_VEL_MAX_DN"], c.z_p * (target_z - k.pos[2])))
         elif self.mode == FlightMode.LAND:
-            v_sp = np.array([c.xy_p * (sp[0] - k.pos[0]), c.xy_p * (sp[1] - k.pos[1]), c.land_speed])
+            v_sp = np.array([c.xy_p * (sp[0] - k.pos[0]), c.xy_p * (sp[1] - k.pos[1]), land_speed(self.px4, self.home[2] - k.pos[2])])
         else:
+            if self.mode == FlightMode.RTL and math.hypot(sp[0] - k.pos[0], sp[1] - k.pos[1]) < 1.0:
+                self.land()  # navigator RTL: over home, land (the climb to RTL_RETURN_ALT is not modelled)
             v_sp = np.array([c.xy_p * (sp[0] - k.pos[0]), c.xy_p * (sp[1] - k.pos[1]), c.z_p * (sp[2] - k.pos[2])])
-            v_sp[2] = max(-c.z_vel_max_up, min(c.z_vel_max_dn, v_sp[2]))
+            v_sp[2] = max(-c.z_vel_max_up, min(self.px4["MPC_Z_VEL_MAX_DN"], v_sp[2]))
+        self._vz_sp = float(v_sp[2])
         vxy = math.hypot(v_sp[0], v_sp[1])
         if vxy > c.xy_vel_max:
             v_sp[:2] *= c.xy_vel_max / vxy
@@ -283,17 +312,12 @@ class FlightController:
         y_b /= np.linalg.norm(y_b)
         x_b = cross(y_b, z_b)
         R_sp = np.column_stack([x_b, y_b, z_b])
-        collective = self.thrust_of_force(float(np.linalg.norm(force)) * self.p.mass_kg)
-        return R_sp, min(1.0, max(c.thr_min, collective))
+        collective = self.thrust_model.setpoint(float(np.linalg.norm(force)) * self.p.mass_kg)
+        return R_sp, min(1.0, max(self.px4["MPC_THR_MIN"], collective))
 
-    def force_of_thrust(self, u: float) -> float:
-        """Collective force, N, of a normalised thrust command (all motors at u)."""
-        w = min(u * self.p.max_rot_velocity + self.p.idle_rot_velocity, self.p.max_rot_velocity)
-        return 6.0 * self.p.motor_constant * w * w
-
-    def thrust_of_force(self, force: float) -> float:
-        w = math.sqrt(max(force, 0.0) / (6.0 * self.p.motor_constant))
-        return min(1.0, max(0.0, (w - self.p.idle_rot_velocity) / self.p.max_rot_velocity))
+    @property
+    def hover(self) -> float:
+        return self.thrust_model.hover
 
     def _attitude_rate_control(self, k: Kinematics, R_sp: np.ndarray) -> tuple[float, float, float]:
         """Attitude P on the rotation error, then rate PI; returns the body torque (FRD, N m)."""
@@ -347,27 +371,42 @@ class FlightController:
 
     # ---- land detector ---------------------------------------------------------------------
     def _land_detector(self, k: Kinematics, collective: float) -> None:
-        c, dt = self.c, self.dt
         if self.now - self._takeoff_t < 2.0 or self.mode == FlightMode.TAKEOFF:
-            self.ground_contact = False
-            self._gc_t = self._ml_t = self._ld_t = 0.0
+            self.ground_contact = False  # spooling up and climbing out: PX4's takeoff state machine
+            self.land_detector.reset()
             return
-        low_thrust = collective <= c.thr_min + 0.6 * (self.hover - c.thr_min)  # PX4, hover estimate known
-        minimal_thrust = collective <= c.thr_min + 0.3 * (self.hover - c.thr_min)
-        descending = self.mode == FlightMode.LAND or low_thrust
-        still = abs(k.vel[2]) < c.land_z_vel_max and math.hypot(k.vel[0], k.vel[1]) < c.land_xy_vel_max
-        self._gc_t = self._gc_t + dt if (descending and still) else 0.0
-        self.ground_contact = self._gc_t >= 0.35
-        wx, wy, wz = k.omega.tolist()
-        rot_ok = math.sqrt(wx * wx + wy * wy + wz * wz) < math.radians(c.land_rot_max_deg)
-        self._ml_t = self._ml_t + dt if (self.ground_contact and minimal_thrust and rot_ok) else 0.0
-        self._ld_t = self._ld_t + dt if self._ml_t >= 0.25 else 0.0
-        if not self.landed and self._ld_t >= 0.3:
+        climb = self.mode != FlightMode.OFFBOARD  # offboard attitude: no climb-rate control
+        ld = self.land_detector
+        ld.hover = self.hover
+        landed = ld.update(LandDetectorInput(self.dt, self.armed, climb, self._vz_sp if climb else None,
+                                             collective, tuple(k.vel.tolist()), tuple(k.omega.tolist())))
+        self.ground_contact = ld.ground_contact.state
+        if landed and not self.landed:
             self.landed = True
             self._landed_at = self.now
             self._log("landed")
-        if self.landed and self.armed and self.now - self._landed_at >= c.disarm_after_land:
+        elif not landed and self.landed and self.armed:
+            self.landed = False
+        # commander: auto-disarm COM_DISARM_LAND after landing
+        if self.landed and self.armed and self.now - self._landed_at >= self.px4["COM_DISARM_LAND"]:
             self.disarm()
+
+    def _offboard_lost(self) -> None:
+        """commander failsafe: offboard loss -> PX4's chain from COM_OBL_RC_ACT (flight/failsafe.py)."""
+        chain = offboard_loss_action(self.px4["COM_OBL_RC_ACT"], self.px4["NAV_RCL_ACT"],
+                                     position_without_rc=self.position_without_rc)
+        self.failsafe = chain.why
+        self._log(f"offboard lost: {chain.why}")
+        act = chain.action
+        if act == "disarm":
+            self.disarm(force=True)
+        elif act == FlightMode.LAND:
+            self.land()
+        elif act == FlightMode.RTL:
+            self.return_to_launch() or self.land()
+        else:
+            self._enter_hold()
+            self._set_mode(act)  # HOLD, or POSITION held without sticks
 
     # ---- helpers ---------------------------------------------------------------------------
     def _enter_hold(self) -> None:

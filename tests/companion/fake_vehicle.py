@@ -51,9 +51,9 @@ class FakeAutopilot:
         self.armed = True
         return True
 
-    def disarm(self) -> bool:
-        self.calls.append("disarm")
-        if -self.pos[2] > 0.1:
+    def disarm(self, force: bool = False) -> bool:
+        self.calls.append("force-disarm" if force else "disarm")
+        if -self.pos[2] > 0.1 and not force:
             return False
         self.armed = False
         return True
@@ -85,6 +85,14 @@ class FakeAutopilot:
             return False
         self.mode = FlightMode.OFFBOARD
         return True
+
+    @property
+    def collective(self) -> float:  # for ATTITUDE_TARGET: the thrust it commands (hover: 0.5)
+        return self.target[3] if self.mode == FlightMode.OFFBOARD and self.target else 0.5
+
+    @property
+    def attitude_setpoint(self) -> tuple[float, float, float]:
+        return tuple(self.target[:3]) if self.mode == FlightMode.OFFBOARD and self.target else (0.0, 0.0, self.att[2])
 
     # ---- physics ----
     def kinematics(self) -> VehicleState:
@@ -125,6 +133,8 @@ class ServedFake:
     def __init__(self, port: int, gcs_port: int | None = None, **server_kw) -> None:
         self.ap = FakeAutopilot()
         gcs = parse_link_url(f"udpout://127.0.0.1:{gcs_port}") if gcs_port else None
+        # a vehicle set up as the README asks: offboard loss -> Hold (PX4's default 0 makes fly refuse)
+        server_kw.setdefault("px4_params", {"COM_OBL_RC_ACT": 5})
         self.server = MavlinkServer(
             self.ap, self.ap.kinematics, parse_link_url(f"udpout://127.0.0.1:{port}"), gcs, **server_kw
         )
@@ -134,7 +144,7 @@ class ServedFake:
         self.history: list[tuple[float, float, float, str]] = []  # (t, roll, pitch, mode)
 
     def _run(self) -> None:
-        t0 = time.monotonic()
+        t0 = self.t0 = time.monotonic()  # the vehicle's clock is monotonic - t0
         last = t0
         while not self._stop.is_set():
             now = time.monotonic()

@@ -55,12 +55,21 @@ def test_landing_target_only(board_frame, frame):
             summary = asyncio.run(run())
             got = [m for _, m in vehicle.server.landing_targets]
             calls = list(vehicle.ap.calls)
+            sync, ages = vehicle.server.timesync, list(vehicle.server.landing_target_ages)
+            fresh = [vehicle.server.landing_target_fresh(a) for a in ages]
     finally:
         stop.set()
         th.join(timeout=1)
         server.close()
     assert summary["realtime"]["landing_targets_sent"] >= 10 and len(got) >= 10
     assert calls == [] and not vehicle.ap.armed  # never armed, never commanded a mode
+    # PX4 judges time_usec through its timesync (src/lib/timesync/Timesync.cpp `sync_stamp`): until
+    # its offset to this link has converged it stamps on arrival; once it has, time_usec must be on the
+    # clock the companion's TIMESYNC replies carry. fly stamps with time.monotonic(): either nothing
+    # answers the vehicle's TIMESYNC (MAVSDK 4.1 answers only after System.enable_timesync(), which
+    # fly does not call), or the answers must carry that same clock.
+    assert sync.samples == 0 or sync.last_sample_s == pytest.approx(vehicle.t0, abs=0.005)
+    assert ages and all(fresh)  # precland (navigator/precland.cpp) keeps every target
     m = got[-1]
     if frame == "px4":
         assert m["frame"] == 1 and m["position_valid"] == 1

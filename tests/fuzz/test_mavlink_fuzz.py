@@ -41,7 +41,7 @@ class SteppedVehicle:
     def finite(self) -> bool:
         ap = self.ap
         vals = [*ap.pos, *ap.vel, *ap.att, ap.goal_alt, *(ap.target or ())]
-        vals += [v for v, _ in self.server.params.values()]
+        vals += [v for v, _ in self.server.params.typed().values()]
         return all(math.isfinite(v) for v in vals)
 
     def close(self) -> None:
@@ -129,7 +129,7 @@ def test_int_parameter_set_bytewise_and_bounded(vehicle):
     for wire, expect in [(as_float(4), 4.0), (1e30, 4.0), (as_float(9), 4.0), (math.nan, 4.0)]:
         v.client.send(v.client.pack(mavlink2.MAVLink_param_set_message(1, 1, b"COM_OBL_RC_ACT", wire, 6)))
         got = v.step(2)
-        assert v.server.params["COM_OBL_RC_ACT"][0] == expect
+        assert v.server.params["COM_OBL_RC_ACT"] == expect
         assert any(m.get_type() == "PARAM_VALUE" and m.param_id == "COM_OBL_RC_ACT" for m in got)
 
 

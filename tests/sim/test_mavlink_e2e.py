@@ -76,7 +76,7 @@ def test_fly_lands_on_the_moving_deck(tmp_path):
             t0 = time.monotonic()
             flown = subprocess.run(
                 [*TAGLAND, "fly", "--connect", f"udpin://127.0.0.1:{port}", "--camera", sim.cam,
-                 "--out", str(tmp_path / "fly"), "--max-duration", "55"],
+                 "--out", str(tmp_path / "fly"), "--max-duration", "55", "--set-failsafe", "hold"],
                 capture_output=True, text=True, timeout=90, cwd=ROOT,
             )
             wall = time.monotonic() - t0
@@ -95,6 +95,18 @@ def test_fly_lands_on_the_moving_deck(tmp_path):
     assert fly_summary["outcome"] == "landed"
     assert {"takeoff", "hold", "offboard"} <= modes and autopilots == {12}  # the GCS saw a PX4 fly it
     assert summary["realtime"]["setpoints_received"] > 100
+    # PX4's own ending (MulticopterLandDetector + commander's auto-disarm): landed in OFFBOARD at the
+    # vehicle's MPC_MANTHR_MIN, disarmed COM_DISARM_LAND later. With the old 0.1 touchdown thrust PX4
+    # never lands in OFFBOARD, and fly's touchdown guard would have to hand over to LAND (or disarm).
+    events = [(e["t"], e["event"]) for e in summary["autopilot_events"]]
+    t_landed = next(t for t, e in events if e == "landed")
+    t_disarmed = next(t for t, e in events if e == "disarmed" and t > t_landed)
+    assert t_disarmed - t_landed == pytest.approx(2.0, abs=0.05)  # COM_DISARM_LAND
+    assert not any(e.endswith("-> land") for t, e in events if t < t_landed)  # landed in OFFBOARD
+    assert fly_summary["realtime"]["touchdown_guard"] == []
+    assert fly_summary["realtime"]["hover_thrust_from_vehicle"] == pytest.approx(0.41, abs=0.03)  # ATTITUDE_TARGET, steady HOLD / TAKEOFF
+    # the parameters fly changed (MAVSDK's take-off altitude, --set-failsafe) read as before
+    assert summary["realtime"]["px4_parameters"]["MIS_TAKEOFF_ALT"] == 2.5 and summary["realtime"]["px4_parameters"]["COM_OBL_RC_ACT"] == 0
     _same_record_as_the_lockstep_simulator(tmp_path, summary, fly_summary)
 
 
@@ -121,7 +133,7 @@ def test_link_loss_the_simulated_vehicle_fails_safe_and_fly_exits(tmp_path):
             _wait_camera(sim.cam)
             flyer = subprocess.Popen(
                 [*TAGLAND, "fly", "--connect", f"udpin://127.0.0.1:{cport}", "--camera", sim.cam,
-                 "--out", str(tmp_path / "fly"), "--max-duration", "55"],
+                 "--out", str(tmp_path / "fly"), "--max-duration", "55", "--set-failsafe", "hold"],
                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT,
             )
             t_off = gcs.wait_mode("offboard", 40.0)
@@ -180,7 +192,7 @@ def test_stalled_pilot_loop_the_watchdog_levels_the_vehicle(tmp_path):
         try:
             _wait_camera(sim.cam)
             cfg = FlyConfig(connect=f"udpin://127.0.0.1:{port}", camera=sim.cam, out=str(tmp_path / "fly"),
-                            max_duration_s=50.0)
+                            max_duration_s=50.0, set_failsafe="hold")
             with pytest.raises(FlyError, match="watchdog: pilot loop stalled"):
                 fly(cfg, pilot_factory=factory, say=lambda s: None)
             t_hold = gcs.wait_mode("hold", 3.0, since=holder["p"].stall_started)
@@ -209,7 +221,7 @@ def test_ctrl_c_leaves_offboard_into_hold(tmp_path):
             _wait_camera(sim.cam)
             flyer = subprocess.Popen(
                 [*TAGLAND, "fly", "--connect", f"udpin://127.0.0.1:{port}", "--camera", sim.cam,
-                 "--out", str(tmp_path / "fly")],
+                 "--out", str(tmp_path / "fly"), "--set-failsafe", "hold"],
                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT,
             )
             assert gcs.wait_mode("offboard", 40.0) is not None

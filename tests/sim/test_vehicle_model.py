@@ -119,6 +119,7 @@ def test_start_offboard_needs_a_streamed_target_and_loss_fails_safe_to_hold():
     w = _world()
     _offboard_hover(w)
     ap = w.autopilot
+    ap.px4.set("COM_OBL_RC_ACT", 5)  # Hold (PX4's default 0 runs the chain: tests/sim/test_px4_conformance.py)
     assert not ap.start_offboard()
     ap.set_attitude_target(0.0, 0.0, 0.0, 0.41, w.time)
     assert ap.start_offboard() and ap.mode is FlightMode.OFFBOARD

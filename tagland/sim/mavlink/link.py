@@ -83,6 +83,8 @@ DEFAULT_RATES_HZ = {
     "HOME_POSITION": 0.5,
     "GPS_RAW_INT": 5.0,
     "ALTITUDE": 10.0,
+    "ATTITUDE_TARGET": 10.0,  # PX4's onboard-link rates (mavlink_main.cpp, MAVLINK_MODE_ONBOARD)
+    "TIMESYNC": 10.0,
 }
 
 

@@ -39,6 +39,7 @@ FLAG_SAFETY_ARMED = 128
 
 _TO_PX4: dict[FlightMode, tuple[int, int]] = {
     FlightMode.MANUAL: (MAIN_MANUAL, 0),
+    FlightMode.POSITION: (MAIN_POSCTL, 0),
     FlightMode.TAKEOFF: (MAIN_AUTO, SUB_AUTO_TAKEOFF),
     FlightMode.HOLD: (MAIN_AUTO, SUB_AUTO_LOITER),
     FlightMode.OFFBOARD: (MAIN_OFFBOARD, 0),
@@ -68,6 +69,8 @@ def mode_of(main: int, sub: int) -> FlightMode:
         return FlightMode.OFFBOARD
     if main == MAIN_MANUAL:
         return FlightMode.MANUAL
+    if main == MAIN_POSCTL:
+        return FlightMode.POSITION
     if main == MAIN_AUTO:
         return {
             SUB_AUTO_TAKEOFF: FlightMode.TAKEOFF,

@@ -4,14 +4,17 @@ What MAVSDK, QGroundControl and MAVProxy need from a PX4 vehicle, and nothing mo
 HEARTBEAT (MAV_AUTOPILOT_PX4, compid 1, PX4 custom-mode encoding), SYS_STATUS,
 EXTENDED_SYS_STATE, GLOBAL_POSITION_INT, LOCAL_POSITION_NED, ATTITUDE, GPS_RAW_INT,
 HOME_POSITION, AUTOPILOT_VERSION, COMMAND_ACK for COMMAND_LONG/COMMAND_INT (arm/disarm,
-takeoff, land, do_set_mode, message intervals/requests), the parameter protocol (settable
-MIS_TAKEOFF_ALT, COM_OF_LOSS_T, COM_OBL_RC_ACT, MPC_THR_HOVER; the autopilot's own tuning
-read-only under PX4's names, see `px4_param_table`), MAVLink FTP answered with a NAK (`ftp`: no
-files, so clients fall back to the parameter protocol at once), SET_ATTITUDE_TARGET while offboard, and
-PX4's offboard-loss failsafe: in OFFBOARD, no SET_ATTITUDE_TARGET for COM_OF_LOSS_T seconds
-switches to the COM_OBL_RC_ACT action (Hold by default here: PX4's default "Position" needs
-RC, which a companion-only vehicle does not have, so PX4 falls back to Hold) and says so in a
-STATUSTEXT.
+takeoff, land, do_set_mode, message intervals/requests), the parameter protocol (PX4's names
+and defaults: the autopilot's own live PX4 parameters when it has them, sim/px4_params.py, so a
+PARAM_SET changes the vehicle and persists for the run; its tuning read-only, see
+`px4_param_table`), MAVLink FTP answered with a NAK (`ftp`: no files, so clients fall back to the
+parameter protocol at once), SET_ATTITUDE_TARGET while offboard, ATTITUDE_TARGET (the thrust the
+autopilot commands, e.g. in HOLD), TIMESYNC, and PX4's offboard-loss failsafe: in OFFBOARD, no
+SET_ATTITUDE_TARGET for COM_OF_LOSS_T seconds runs PX4's chain from COM_OBL_RC_ACT
+(flight/failsafe.py; PX4's default 0 "Position" without RC ends in NAV_RCL_ACT's Return) and says
+so in a STATUSTEXT. An autopilot with `arm_refusal` set refuses arming as PX4's preflight checks
+do: COMMAND_ACK TEMPORARILY_REJECTED and the reason in a STATUSTEXT (commander/Commander.cpp,
+`Commander::arm`). Disarming in the air needs PX4's force code 21196.
 
 Everything runs in the caller's thread: call `step(t)` every few milliseconds with the
 vehicle time t (seconds; the simulator's clock, equal to wall time when served in real time).
@@ -23,11 +26,14 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
+from tagland.flight.failsafe import offboard_loss_action
 from tagland.sim.mavlink import ftp, px4_modes
 from tagland.sim.mavlink.decode import Accepted, Rejected
-from tagland.sim.mavlink.px4_param_table import PARAM_INT32, autopilot_params, settable_params
+from tagland.sim.mavlink.px4_param_table import autopilot_params
 from tagland.sim.mavlink.link import Link, LinkUrl, open_link
 from tagland.sim.mavlink.telemetry import publish_streams, send_autopilot_version, send_home
+from tagland.sim.mavlink.timesync import Px4Timesync, landing_target_age
+from tagland.sim.px4_params import PARAM_INT32, PX4Params
 from tagland.types import FlightMode, VehicleState
 from tagland.flight.autopilot import Autopilot
 from tagland.flight.failsafe import offboard_lost
@@ -48,8 +54,8 @@ MSG_IDS = {
     0: "HEARTBEAT", 1: "SYS_STATUS", 24: "GPS_RAW_INT", 30: "ATTITUDE", 32: "LOCAL_POSITION_NED",
     33: "GLOBAL_POSITION_INT", 141: "ALTITUDE", 242: "HOME_POSITION", 245: "EXTENDED_SYS_STATE",
 }
-# COM_OBL_RC_ACT values PX4 defines -> what this vehicle can do
-OBL_ACTIONS = {0: FlightMode.HOLD, 4: FlightMode.LAND, 5: FlightMode.HOLD}
+FORCE_DISARM = 21196.0  # MAV_CMD_COMPONENT_ARM_DISARM param2: PX4 disarms even in the air
+SEVERITY_CRITICAL, SEVERITY_WARNING, SEVERITY_INFO = 2, 4, 6
 
 
 @dataclass(frozen=True)
@@ -69,14 +75,17 @@ class MavlinkServer:
         home: tuple[float, float, float] = (47.397742, 8.545594, 488.0),
         takeoff_altitude_m: float = 2.5,
         offboard_loss_timeout_s: float = 1.0,
+        px4_params: dict[str, float] | None = None,
     ) -> None:
         self.autopilot = autopilot
         self.kinematics = kinematics
         self.home = home  # latitude deg, longitude deg, AMSL m (PX4 SITL's default home)
-        # PX4 parameters under PX4's names: a few a client may set, the autopilot's tuning read-only
-        self.params: dict[str, tuple[float, int]] = settable_params(autopilot, takeoff_altitude_m, offboard_loss_timeout_s)
-        self.read_only = autopilot_params(autopilot)
-        self.params.update(self.read_only)
+        # PX4's parameters: the autopilot's own live ones (the simulator's), else a set of our own with
+        # PX4's defaults; its tuning read-only under PX4's names
+        own = getattr(autopilot, "px4", None)
+        self.params: PX4Params = own if isinstance(own, PX4Params) else PX4Params(
+            {"MIS_TAKEOFF_ALT": takeoff_altitude_m, "COM_OF_LOSS_T": offboard_loss_timeout_s, **(px4_params or {})})
+        self.read_only = {k: v for k, v in autopilot_params(autopilot).items() if k not in self.params}
         self.links: list[Link] = [open_link("--mavlink", mavlink_url)]
         if gcs_url is not None:
             self.links.append(open_link("--gcs", gcs_url))
@@ -84,6 +93,8 @@ class MavlinkServer:
         self.failsafes: list[FailsafeEvent] = []
         self.attitude_targets = 0
         self.landing_targets: list[tuple[float, dict]] = []  # the latest LANDING_TARGET messages received
+        self.landing_target_ages: list[float] = []  # how old PX4's precland finds each (inf: in the future)
+        self.timesync = Px4Timesync()
         self._pending_text: list[tuple[int, str]] = []
         self._prev_mode: FlightMode | None = None
         self._mode_cmd_t = -1.0  # vehicle time of the last mode change a client asked for
@@ -97,7 +108,7 @@ class MavlinkServer:
     def step(self, t: float) -> None:
         """Handle everything that arrived, run the offboard-loss check, send what is due."""
         for link in self.links:
-            for item in link.inbox.read(self.params):  # the decoding boundary: checked, bounded
+            for item in link.inbox.read(self.param_table()):  # the decoding boundary: checked, bounded
                 link.last_heard = t
                 self._receive(link, item, t)
         self._check_offboard_loss(t)
@@ -107,6 +118,10 @@ class MavlinkServer:
             publish_streams(link, t, state, kin, self.home)
             for severity, text in self._pending_text:
                 link.mav.statustext_send(severity, text.encode()[:50])
+            if link.due("ATTITUDE_TARGET", t):
+                self._send_attitude_target(link, t)
+            if link.due("TIMESYNC", t):
+                link.mav.timesync_send(*self.timesync.request(t))
         self._pending_text.clear()
 
     def input_report(self) -> dict:
@@ -125,6 +140,23 @@ class MavlinkServer:
             except OSError:
                 pass
 
+    def _send_attitude_target(self, link: Link, t: float) -> None:
+        """ATTITUDE_TARGET: the attitude and collective thrust the autopilot is commanding (PX4's
+        mavlink stream ATTITUDE_TARGET from vehicle_attitude_setpoint: thrust_body[2] negated)."""
+        ap = self.autopilot
+        thrust = getattr(ap, "collective", None)
+        sp = getattr(ap, "attitude_setpoint", None)
+        if thrust is None or sp is None:
+            return
+        r, p, y = sp
+        cr, sr, cp, sp_, cy, sy = math.cos(r / 2), math.sin(r / 2), math.cos(p / 2), math.sin(p / 2), math.cos(y / 2), math.sin(y / 2)
+        q = [cr * cp * cy + sr * sp_ * sy, sr * cp * cy - cr * sp_ * sy, cr * sp_ * cy + sr * cp * sy, cr * cp * sy - sr * sp_ * cy]
+        link.mav.attitude_target_send(int(t * 1000) & 0xFFFFFFFF, 0x07, q, 0.0, 0.0, 0.0, float(thrust))
+
+    def landing_target_fresh(self, age_s: float) -> bool:
+        """navigator/precland.cpp: a target older than PLD_BTOUT is lost."""
+        return age_s <= self.params["PLD_BTOUT"]
+
     def say(self, text: str, severity: int = 4) -> None:
         """Queue a STATUSTEXT for every link (severity 4 = MAV_SEVERITY_WARNING)."""
         if len(self._pending_text) < 10:  # a flood of rejections must not become a flood of replies
@@ -137,11 +169,12 @@ class MavlinkServer:
         COM_OF_LOSS_T) may act first: a switch out of OFFBOARD that no client asked for while
         setpoints were overdue is reported as the same failsafe."""
         mode = self.autopilot.state().mode
-        timeout = self.params["COM_OF_LOSS_T"][0]
+        timeout = self.params["COM_OF_LOSS_T"]
         if offboard_lost(mode, self.last_target_t, t, timeout):
-            action = OBL_ACTIONS.get(int(self.params["COM_OBL_RC_ACT"][0]), FlightMode.HOLD)
-            (self.autopilot.land if action == FlightMode.LAND else self.autopilot.hold)()
-            self._failsafe(t, timeout, action)
+            chain = offboard_loss_action(self.params["COM_OBL_RC_ACT"], self.params["NAV_RCL_ACT"],
+                                         position_without_rc=getattr(self.autopilot, "position_without_rc", False))
+            self._fail_safe_to(chain.action)
+            self._failsafe(t, timeout, self.autopilot.state().mode if self.autopilot.state().armed else chain.action)
         elif (
             self._prev_mode == FlightMode.OFFBOARD
             and mode != FlightMode.OFFBOARD
@@ -152,8 +185,21 @@ class MavlinkServer:
         self._prev_mode = self.autopilot.state().mode
         self._last_check_t = t
 
-    def _failsafe(self, t: float, timeout: float, action: FlightMode) -> None:
+    def _fail_safe_to(self, action) -> None:
+        """An autopilot without its own failsafe (a test double): do what PX4 would."""
+        ap = self.autopilot
+        if action == "disarm":
+            ap.disarm()
+        elif action == FlightMode.LAND:
+            ap.land()
+        elif action == FlightMode.RTL and hasattr(ap, "return_to_launch"):
+            ap.return_to_launch() or ap.land()
+        else:
+            ap.hold()
+
+    def _failsafe(self, t: float, timeout: float, action) -> None:
         reason = f"offboard lost: no setpoint for {timeout:.1f} s"
+        action = action if isinstance(action, FlightMode) else FlightMode.UNKNOWN
         self.failsafes.append(FailsafeEvent(t, reason, action))
         self.say(f"Failsafe: offboard lost ({timeout:.1f} s): {action.value}")
 
@@ -169,7 +215,7 @@ class MavlinkServer:
             self.say(f"rejected: {item.reason}", severity=3)  # MAV_SEVERITY_ERROR
             if msg.get_type() in ("COMMAND_LONG", "COMMAND_INT"):
                 link.mav.command_ack_send(msg.command, RESULT_DENIED, 0, 0, msg.get_srcSystem(), msg.get_srcComponent())
-            elif msg.get_type() == "PARAM_SET" and msg.param_id in self.params:
+            elif msg.get_type() == "PARAM_SET" and msg.param_id in self.param_table():
                 self._send_param(link, msg.param_id)  # PX4 answers a refused set with the value kept
             return
         try:
@@ -189,16 +235,16 @@ class MavlinkServer:
                 self._attitude_target(msg, t)
         elif kind == "PARAM_REQUEST_READ":
             name = msg.param_id if msg.param_index < 0 else self._param_name(msg.param_index)
-            if name in self.params:
+            if name in self.param_table():
                 self._send_param(link, name)
         elif kind == "PARAM_REQUEST_LIST":
-            for name in self.params:
+            for name in self.param_table():
                 self._send_param(link, name)
         elif kind == "PARAM_SET":  # checked at the boundary: a known name, a value in its range
             if msg.param_id in self.read_only:
                 self.say(f"{msg.param_id} is read-only in the simulator")
             else:
-                self.params[msg.param_id] = (param_value, self.params[msg.param_id][1])
+                self.params.set(msg.param_id, param_value)
             self._send_param(link, msg.param_id)
         elif kind == "FILE_TRANSFER_PROTOCOL":  # no files: NAK at once, so clients use the param protocol
             answer = ftp.reply(msg.payload) if msg.target_system in (0, 1) else None
@@ -207,9 +253,15 @@ class MavlinkServer:
         elif kind == "MISSION_REQUEST_LIST":  # QGC/MAVProxy download missions on connect: there are none
             link.mav.mission_count_send(msg.get_srcSystem(), msg.get_srcComponent(), 0,
                                         getattr(msg, "mission_type", 0))
-        elif kind == "LANDING_TARGET":  # a companion's vision for precision landing: kept for inspection
+        elif kind == "LANDING_TARGET":  # a companion's vision for precision landing: kept, and judged
             self.landing_targets.append((t, msg.to_dict()))
             del self.landing_targets[:-100]
+            self.landing_target_ages.append(landing_target_age(self.timesync, msg.time_usec, t))
+            del self.landing_target_ages[:-100]
+        elif kind == "TIMESYNC":
+            reply = self.timesync.handle(msg.tc1, msg.ts1, t)
+            if reply is not None:
+                link.mav.timesync_send(*reply)
         elif kind == "PING" and msg.target_system == 0:
             link.mav.ping_send(msg.time_usec, msg.seq, msg.get_srcSystem(), msg.get_srcComponent())
 
@@ -236,12 +288,23 @@ class MavlinkServer:
         ap = self.autopilot
         if cmd == CMD_COMPONENT_ARM_DISARM:
             if p[0] == 1.0:
-                return RESULT_ACCEPTED if ap.arm() else RESULT_DENIED
-            return RESULT_ACCEPTED if ap.disarm() else RESULT_DENIED
+                if ap.arm():
+                    return RESULT_ACCEPTED
+                refusal = getattr(ap, "arm_refusal", None)
+                if refusal:  # PX4: preflight checks failed; the reason goes out as STATUSTEXT
+                    self.say(refusal, SEVERITY_CRITICAL)
+                    return RESULT_TEMP_REJECTED
+                return RESULT_DENIED
+            if p[1] == FORCE_DISARM:
+                return RESULT_ACCEPTED if ap.disarm(force=True) else RESULT_DENIED
+            if ap.disarm():
+                return RESULT_ACCEPTED
+            self.say("Disarming denied: not landed", SEVERITY_CRITICAL)  # Commander::disarm
+            return RESULT_DENIED
         if cmd == CMD_NAV_TAKEOFF:
             # param7 is an AMSL altitude in PX4; NaN means MIS_TAKEOFF_ALT above home (what MAVSDK sends)
             alt_amsl = msg.param7 if kind_is_long(msg) else msg.z
-            alt = self.params["MIS_TAKEOFF_ALT"][0]
+            alt = self.params["MIS_TAKEOFF_ALT"]
             if math.isfinite(alt_amsl):
                 alt = float(alt_amsl) - self.home[2]
             if not ap.state().armed or alt <= 0.0:
@@ -287,20 +350,29 @@ class MavlinkServer:
         elif mode == FlightMode.LAND:
             ok = ap.state().armed and ap.land()
         elif mode == FlightMode.TAKEOFF:
-            ok = ap.state().armed and ap.takeoff(self.params["MIS_TAKEOFF_ALT"][0])
+            ok = ap.state().armed and ap.takeoff(self.params["MIS_TAKEOFF_ALT"])
+        elif mode == FlightMode.RTL and hasattr(ap, "return_to_launch"):
+            ok = ap.state().armed and ap.return_to_launch()
+        elif mode == FlightMode.POSITION and hasattr(ap, "position_mode"):
+            ok = ap.position_mode()
         else:
             return RESULT_UNSUPPORTED
         return RESULT_ACCEPTED if ok else RESULT_DENIED
 
     # ---- parameters -------------------------------------------------------------------------
 
+    def param_table(self) -> dict[str, tuple[float, int]]:
+        """Every parameter a client sees: {name: (value, MAV_PARAM_TYPE)}, settable ones first."""
+        return {**self.params.typed(), **self.read_only}
+
     def _param_name(self, index: int) -> str | None:
-        names = list(self.params)
+        names = list(self.param_table())
         return names[index] if 0 <= index < len(names) else None
 
     def _send_param(self, link: Link, name: str) -> None:
-        value, ptype = self.params[name]
-        names = list(self.params)
+        table = self.param_table()
+        value, ptype = table[name]
+        names = list(table)
         if ptype == PARAM_INT32:  # MAVLink carries int params bytewise in the float field
             import struct
 

@@ -34,7 +34,7 @@ from tagland.sim.mavlink.link import parse_link_url
 CAMERA_HZ = 30.0
 LOG_HZ = 10.0
 LOOP_SLEEP_S = 0.002
-LINGER_S = 1.5  # keep serving this long after the verdict, so the companion sees the disarm
+LINGER_S = 3.0  # keep serving after the verdict: the companion sees the disarm (1 Hz heartbeat), restores parameters
 class _Stop(Exception):
     pass
 
@@ -56,6 +56,8 @@ def serve(
     out_dir: str | Path | None = None,
     progress: Callable[[str], None] | None = None,
     world_factory: Callable | None = None,
+    px4_params: dict[str, float] | None = None,
+    arm_refusal: str | None = None,
 ) -> dict:
     """Run the scenario in real time as a MAVLink vehicle until it ends; return the summary.
 
@@ -76,6 +78,10 @@ def serve(
         from tagland.sim.world import SimWorld as world_factory  # noqa: N813
     world = world_factory(scenario)
     ap = world.autopilot
+    if hasattr(ap, "px4"):  # the simulator's flight controller (a test's world may have another)
+        for name, value in (px4_params or {}).items():  # checked by parse_px4_params
+            ap.px4.set(name, value)
+        ap.arm_refusal = arm_refusal
     home = world.truth().pos_ned.copy()
 
     def home_now() -> np.ndarray:
@@ -181,6 +187,7 @@ def serve(
             "failsafes": [{"t": f.t, "reason": f.reason, "action": f.action.value} for f in server.failsafes],
             "setpoints_received": server.attitude_targets,
             **server.input_report(),
+            "px4_parameters": {n: v for n, (v, _) in server.param_table().items()},  # as the run left them
             "mavlink_url": str(link),
             "gcs_url": str(gcs) if gcs else None,
             "camera_url": camera.url if camera else None,
@@ -191,6 +198,25 @@ def serve(
         write_summary(tmp, summary)
         publish(tmp, out)
     return summary
+
+
+def parse_px4_params(items: list[str]) -> dict[str, float]:
+    """`--px4-param NAME=VALUE` (repeatable) -> {NAME: VALUE}; one-line UserError for a bad one."""
+    from tagland.sim.px4_params import PX4Params
+
+    out: dict[str, float] = {}
+    for item in items:
+        name, sep, value = item.partition("=")
+        try:
+            out[name.strip()] = float(value)
+            PX4Params({name.strip(): float(value)})
+        except ValueError:
+            known = ", ".join(PX4Params().names())
+            raise UserError(f"--px4-param {item!r}: not NAME=VALUE with a known name and a finite value "
+                            f"(known: {known})") from None
+        if not sep:
+            raise UserError(f"--px4-param {item!r}: not NAME=VALUE")
+    return out
 
 
 def _main_thread() -> bool:

@@ -1,0 +1,68 @@
+"""The touchdown guard (flight/touchdown_guard.py): PX4 ends up landed and disarmed, never armed on a
+moving deck. Limits from PX4's land detector (MulticopterLandDetector.cpp `_get_ground_contact_state`:
+no ground contact above LNDMC_XY_VEL_MAX) and commander's auto-disarm (COM_DISARM_LAND)."""
+
+from __future__ import annotations
+
+import math
+
+from tagland.flight.touchdown_guard import GuardLimits, TouchdownGuard
+from tagland.types import FlightMode, VehicleState
+
+
+def _v(speed=1.0, vz=0.0, tilt_deg=1.0, landed=False, armed=True):
+    return VehicleState(roll=math.radians(tilt_deg), velocity_ned=(speed, 0.0, vz), armed=armed, landed=landed,
+                        mode=FlightMode.OFFBOARD)
+
+
+def _run(guard, seconds, state="touchdown", t0=0.0, **kw):
+    out, t = [], t0
+    while t < t0 + seconds - 1e-9:
+        t += 0.1
+        a = guard.update(t, state, _v(**kw))
+        out.append((round(t, 1), a.kind if a else None))
+    return out
+
+
+def test_px4_landing_by_itself_needs_nothing():
+    g = TouchdownGuard()
+    assert all(a is None for _, a in _run(g, 0.5))
+    assert all(a is None for _, a in _run(g, 2.0, t0=0.5, landed=True))  # within COM_DISARM_LAND + margin
+    assert all(a is None for _, a in _run(g, 2.0, t0=2.5, landed=True, armed=False))
+
+
+def test_landed_but_still_armed_is_disarmed_by_command():
+    g = TouchdownGuard(GuardLimits(disarm_land_s=2.0, disarm_margin_s=2.0))
+    acts = _run(g, 5.0, landed=True)
+    first = next(t for t, a in acts if a)
+    assert dict(acts)[first] == "disarm" and 3.9 <= first <= 4.2
+
+
+def test_deck_faster_than_lndmc_xy_vel_max_is_force_disarmed_after_contact_with_evidence():
+    g = TouchdownGuard(GuardLimits(xy_vel_max=1.5, contact_s=1.0))
+    acts = _run(g, 2.0, speed=2.2, vz=0.05)
+    first = next(t for t, a in acts if a)
+    assert dict(acts)[first] == "force_disarm" and 0.9 <= first <= 1.2
+    reason = g.actions[-1][1].reason
+    assert "LNDMC_XY_VEL_MAX 1.5" in reason and "ground speed >= 2.20" in reason and "|vz| <= 0.05" in reason
+
+
+def test_no_contact_no_disarm():
+    g = TouchdownGuard()
+    assert all(a is None for _, a in _run(g, 10.0, speed=2.2, vz=0.6))  # still descending / bouncing
+    assert all(a is None for _, a in _run(g, 10.0, speed=2.2, tilt_deg=30.0))
+
+
+def test_slow_deck_without_px4_landing_hands_over_to_land_then_force_disarms():
+    g = TouchdownGuard(GuardLimits(land_after_s=3.0, force_after_land_s=6.0))
+    acts = _run(g, 10.0, speed=1.0)  # contact from the first step, t = 0.1
+    land = next(t for t, a in acts if a == "land")
+    force = next(t for t, a in acts if a == "force_disarm")
+    assert 3.0 <= land <= 3.2 and 8.9 <= force - land + 3.0 <= 9.2
+    assert all(a == "land" for t, a in acts if land <= t < force)
+
+
+def test_a_speed_dip_in_the_window_is_not_a_fast_deck():
+    g = TouchdownGuard(GuardLimits(xy_vel_max=1.5, contact_s=1.0, land_after_s=3.0))
+    acts = _run(g, 0.5, speed=2.0) + _run(g, 0.1, t0=0.5, speed=1.0) + _run(g, 1.0, t0=0.6, speed=2.0)
+    assert all(a is None for _, a in acts)
