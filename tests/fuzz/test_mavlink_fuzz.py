@@ -41,7 +41,7 @@ class SteppedVehicle:
     def finite(self) -> bool:
         ap = self.ap
         vals = [*ap.pos, *ap.vel, *ap.att, ap.goal_alt, *(ap.target or ())]
-        vals += [v for v, _ in self.server.params.typed().values()]
+        vals += [v for v, _ in self.server.param_table().values()]
         return all(math.isfinite(v) for v in vals)
 
     def close(self) -> None:
@@ -61,7 +61,7 @@ def vehicle():
 def answers_param_list(v: SteppedVehicle) -> bool:
     v.client.send(v.client.pack(mavlink2.MAVLink_param_request_list_message(1, 1)))
     got = v.step(5)
-    return sum(m.get_type() == "PARAM_VALUE" for m in got) >= len(v.server.params)
+    return sum(m.get_type() == "PARAM_VALUE" for m in got) >= len(v.server.param_table())
 
 
 def answers_heartbeat(v: SteppedVehicle) -> bool:
@@ -116,7 +116,7 @@ def test_a_lying_header_loses_its_own_datagram_only(vehicle):
     for _ in range(6):
         v.client.send(request)
     got = v.step(3)
-    assert sum(m.get_type() == "PARAM_VALUE" for m in got) == 6 * len(v.server.params)
+    assert sum(m.get_type() == "PARAM_VALUE" for m in got) == 6 * len(v.server.param_table())
 
 
 def test_int_parameter_set_bytewise_and_bounded(vehicle):

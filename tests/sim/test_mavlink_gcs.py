@@ -82,7 +82,7 @@ def test_read_only_parameters_keep_their_value_and_say_so(gcs):
     assert any("read-only" in m.text for m in gcs.wait("STATUSTEXT"))
     gcs.client.mav.param_set_send(1, 1, b"MIS_TAKEOFF_ALT", 5.0, 9)
     assert gcs.wait("PARAM_VALUE", lambda m: m.param_id == "MIS_TAKEOFF_ALT")[-1].param_value == 5.0
-    assert gcs.server.params["MIS_TAKEOFF_ALT"][0] == 5.0
+    assert gcs.server.params["MIS_TAKEOFF_ALT"] == 5.0
 
 
 def test_sys_status_claims_only_what_the_vehicle_has(gcs):
