@@ -40,11 +40,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from tagland.flight.failsafe import offboard_loss_action, offboard_lost, setpoint_overdue
+from tagland.flight.failsafe import offboard_lost, setpoint_overdue
 from tagland.frames import R_to_euler, cross, euler_to_R
 from tagland.sim.hexacopter import HexacopterParams
 from tagland.sim.land_detector import LandDetectorInput, MulticopterLandDetector
-from tagland.sim.px4_navigator import land_speed, takeoff_reached
+from tagland.sim.px4_navigator import Px4ModesMixin, land_speed, takeoff_reached
 from tagland.sim.px4_params import FlightControllerParams, PX4Params
 from tagland.sim.thrust_model import ThrustModel
 from tagland.types import FlightMode, VehicleState
@@ -69,7 +69,7 @@ class Kinematics:
     omega: np.ndarray  # body rates, FRD, rad/s
 
 
-class FlightController:
+class FlightController(Px4ModesMixin):
     """PX4-like autopilot. `update(t, kin)` runs the whole cascade once and returns motor commands."""
 
     def __init__(self, params: HexacopterParams, fc: FlightControllerParams | None = None, seed: int = 0,
@@ -186,21 +186,6 @@ class FlightController:
             return False
         self._set_mode(FlightMode.LAND)
         self._pos_sp = self._est.pos.copy()
-        return True
-
-    def position_mode(self) -> bool:
-        """POSCTL as a GCS commands it; without RC its sticks are centred: hold."""
-        if self._est is None:
-            return False
-        self._enter_hold()
-        self._set_mode(FlightMode.POSITION)
-        return True
-
-    def return_to_launch(self) -> bool:
-        if self._est is None or not self.armed or self.landed:
-            return False
-        self._set_mode(FlightMode.RTL)
-        self._pos_sp = np.array([self.home[0], self.home[1], self._est.pos[2]])
         return True
 
     def set_attitude_target(self, roll: float, pitch: float, yaw: float, thrust: float, t: float) -> None:
@@ -390,23 +375,6 @@ class FlightController:
         # commander: auto-disarm COM_DISARM_LAND after landing
         if self.landed and self.armed and self.now - self._landed_at >= self.px4["COM_DISARM_LAND"]:
             self.disarm()
-
-    def _offboard_lost(self) -> None:
-        """commander failsafe: offboard loss -> PX4's chain from COM_OBL_RC_ACT (flight/failsafe.py)."""
-        chain = offboard_loss_action(self.px4["COM_OBL_RC_ACT"], self.px4["NAV_RCL_ACT"],
-                                     position_without_rc=self.position_without_rc)
-        self.failsafe = chain.why
-        self._log(f"offboard lost: {chain.why}")
-        act = chain.action
-        if act == "disarm":
-            self.disarm(force=True)
-        elif act == FlightMode.LAND:
-            self.land()
-        elif act == FlightMode.RTL:
-            self.return_to_launch() or self.land()
-        else:
-            self._enter_hold()
-            self._set_mode(act)  # HOLD, or POSITION held without sticks
 
     # ---- helpers ---------------------------------------------------------------------------
     def _enter_hold(self) -> None:

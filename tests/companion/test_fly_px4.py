@@ -73,7 +73,7 @@ def test_set_failsafe_sets_hold_for_the_flight_and_restores_both_parameters(tmp_
     assert seen == {"obl": 5.0, "alt": 3.0}  # Hold during the flight; the scripted pilot's 3 m take-off
     assert after == (0.0, 2.5)
     summary = json.loads((tmp_path / "fly" / "summary.json").read_text())
-    assert summary["px4_parameters"]["COM_OBL_RC_ACT"] == 0 and not summary["px4_not_restored"]
+    assert summary["realtime"]["px4_parameters"]["COM_OBL_RC_ACT"] == 0 and not summary["realtime"]["px4_not_restored"]
 
 
 def test_refused_arming_is_reported_with_px4s_statustext(tmp_path):
@@ -112,7 +112,7 @@ def test_no_setpoint_set_on_the_first_start_is_resent_and_retried(tmp_path, monk
             _fly(port, cam, tmp_path / "fly", max_duration_s=8.0)
         assert vehicle.ap.mode == FlightMode.HOLD
     assert reached["offboard"] and len(calls) == 2
-    events = [e for _, e in json.loads((tmp_path / "fly" / "summary.json").read_text())["link_events"]]
+    events = [e["event"] for e in json.loads((tmp_path / "fly" / "summary.json").read_text())["autopilot_events"]]
     assert any("NO_SETPOINT_SET" in e for e in events)
 
 
