@@ -3,7 +3,7 @@
 The pilot owns the clock, the input hygiene, the mission and the vertical-speed loop; a law owns how
 the vehicle is steered in the states that steer (track, final, go-around, lost, search) and what it
 believes about the target (when it was last seen, whether to commit, go around or decline). The
-pilot chooses its law once, from the configuration (`make_law`):
+pilot chooses its law once, from the configuration (`tagland.control.pilot.make_law`):
 
 - `ImageLaw` (tagland.control.image_law): steers on the latest frame's image -- the matrix law
   (presets paper, tagland) or, with `pursuit.enabled`, the pursuit law (preset pursuit);
@@ -18,7 +18,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Protocol
 
-from tagland.config.pilot import PilotConfig
 from tagland.control.safety import CleanVehicle
 from tagland.types import Observation, Setpoint
 
@@ -83,12 +82,3 @@ class Law(Protocol):
 
     def status(self, active: bool) -> LawStatus: ...
 
-
-def make_law(cfg: PilotConfig) -> Law:
-    if cfg.law == "deck":
-        from tagland.control.deck_law import DeckLaw
-
-        return DeckLaw(cfg)
-    from tagland.control.image_law import ImageLaw
-
-    return ImageLaw(cfg)

@@ -18,8 +18,10 @@ import math
 
 from tagland.config.pilot import PilotConfig
 from tagland.control import safety
+from tagland.control.deck_law import DeckLaw
 from tagland.control.estimators import DeckContact
-from tagland.control.laws import Steer, make_law
+from tagland.control.image_law import ImageLaw
+from tagland.control.laws import Law, Steer
 from tagland.control.mission import Facts, Mission, State
 from tagland.control.touchdown import YawFollower
 from tagland.control.thrust import VerticalSpeedController
@@ -34,6 +36,11 @@ from tagland.types import (
     Setpoint,
     TakeoffSetpoint,
 )
+
+
+def make_law(cfg: PilotConfig) -> Law:
+    """The steering law, chosen once: the deck law, or the image laws (matrix / pursuit)."""
+    return DeckLaw(cfg) if cfg.law == "deck" else ImageLaw(cfg)
 
 
 class Pilot:
