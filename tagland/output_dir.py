@@ -8,25 +8,44 @@ log of a flight that stopped).
 
 from __future__ import annotations
 
+import contextlib
 import os
 import shutil
+import signal
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
 
 from tagland.errors import UserError
 
 
-def check_out_dir(out_dir: str | Path) -> Path:
+# What a run leaves in its directory -> whose run it is (for the refusal message).
+RUN_FILES = {"batch.json": "a tagland batch", "trials.csv": "a tagland batch", "summary.json": "a tagland sim or fly run"}
+
+
+def check_out_dir(out_dir: str | Path, resume: str | None = None) -> Path:
     """Fail before anything runs if `out_dir` cannot be created (UserError naming it).
 
-    The directory must be new or empty. Probes the nearest existing ancestor by creating (and
-    removing) a temporary directory in it, which also catches what permission bits do not show
-    (root on a read-only or virtual file system).
+    The one `--out` rule of every command: the directory must be new or empty, so a command never
+    writes into a directory that holds another command's run (or anything else). The only
+    exception is a command's own run to resume: with `resume="batch.json"` a directory holding
+    that file is accepted (the batch then checks it is the same batch). Probes the nearest
+    existing ancestor by creating (and removing) a temporary directory in it, which also catches
+    what permission bits do not show (root on a read-only or virtual file system).
     """
     out_dir = Path(out_dir)
-    if out_dir.exists() and (not out_dir.is_dir() or any(out_dir.iterdir())):
-        raise UserError(f"--out {out_dir}: exists and is not an empty directory")
-    probe = out_dir.parent
+    if out_dir.exists() and not out_dir.is_dir():
+        raise UserError(f"--out {out_dir}: exists and is not a directory")
+    if out_dir.is_dir():
+        try:
+            names = {p.name for p in out_dir.iterdir()}
+        except OSError as exc:
+            raise UserError(f"--out {out_dir}: cannot read it ({_why(exc)})") from None
+        if names and not (resume and resume in names):
+            holds = next((who for name, who in RUN_FILES.items() if name in names), None)
+            raise UserError(f"--out {out_dir}: " + (f"holds {holds}; use a new directory" if holds
+                                                    else "exists and is not an empty directory"))
+    probe = out_dir
     while not probe.exists():
         probe = probe.parent
     if not probe.is_dir():
@@ -34,8 +53,73 @@ def check_out_dir(out_dir: str | Path) -> Path:
     try:
         os.rmdir(tempfile.mkdtemp(prefix=".tagland-probe-", dir=probe))
     except OSError as exc:
-        raise UserError(f"--out {out_dir}: cannot write in {probe} ({exc.strerror or exc.__class__.__name__})") from None
+        raise UserError(f"--out {out_dir}: cannot write in {probe} ({_why(exc)})") from None
     return out_dir
+
+
+def _why(exc: OSError) -> str:
+    return exc.strerror or exc.__class__.__name__
+
+
+def write_file_atomic(path: str | Path, write: Callable[[Path], None]) -> Path:
+    """`write(tmp)` into a hidden file beside `path`, then rename it into place: a reader never
+    sees half a file, and a failure (a full disk, a signal) leaves neither the file nor the
+    temporary one. OSError becomes one UserError line naming `path`."""
+    path = Path(path)
+    parent = path.parent
+    if path.is_dir():
+        raise UserError(f"{path}: is a directory")
+    if not parent.is_dir():
+        raise UserError(f"{path}: directory {parent} does not exist")
+    try:
+        fd, name = tempfile.mkstemp(prefix=f".{path.stem}.partial-", suffix=path.suffix, dir=parent)
+        os.close(fd)
+    except OSError as exc:
+        raise UserError(f"{path}: cannot write in {parent} ({_why(exc)})") from None
+    tmp = Path(name)
+    try:
+        write(tmp)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600
+        os.replace(tmp, path)
+    except Exception as exc:  # noqa: BLE001 -- a library may fail again while handling a write error
+        cause = _os_error_in(exc)
+        if cause is None:
+            raise
+        raise UserError(f"{path}: cannot write ({_why(cause)})") from None
+    finally:
+        with _signals_held():
+            tmp.unlink(missing_ok=True)
+    return path
+
+
+def _os_error_in(exc: BaseException | None) -> OSError | None:
+    """The OSError `exc` is, or was raised while handling (matplotlib's PDF writer on a full disk)."""
+    for _ in range(10):
+        if exc is None or isinstance(exc, OSError):
+            return exc
+        exc = exc.__context__
+    return None
+
+
+def write_text_atomic(path: str | Path, text: str) -> Path:
+    return write_file_atomic(path, lambda tmp: tmp.write_text(text, encoding="utf-8"))
+
+
+@contextlib.contextmanager
+def _signals_held():
+    """Hold SIGINT/SIGTERM/SIGHUP while cleaning up, so a second signal cannot leave half of it."""
+    sigs = {signal.SIGINT, signal.SIGTERM, signal.SIGHUP}
+    try:
+        old = signal.pthread_sigmask(signal.SIG_BLOCK, sigs)
+    except (AttributeError, OSError, ValueError):  # no pthread_sigmask on this platform
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 def make_staging_dir(out_dir: Path) -> Path:
@@ -47,7 +131,7 @@ def make_staging_dir(out_dir: Path) -> Path:
         os.umask(umask)
         os.chmod(tmp, 0o777 & ~umask)  # mkdtemp makes it 0700
     except OSError as exc:
-        raise UserError(f"--out {out_dir}: cannot create it ({exc.strerror or exc.__class__.__name__})") from None
+        raise UserError(f"--out {out_dir}: cannot create it ({_why(exc)})") from None
     return tmp
 
 
@@ -60,4 +144,5 @@ def publish(staging: Path, out_dir: Path) -> None:
 
 def discard(staging: Path | None) -> None:
     if staging is not None:
-        shutil.rmtree(staging, ignore_errors=True)
+        with _signals_held():
+            shutil.rmtree(staging, ignore_errors=True)

@@ -62,18 +62,22 @@ def batch(
     """Run Monte Carlo landings of the simulator and write OUT/trials.csv, OUT/summary.json, OUT/report.html."""
     from tagland.experiments import execution, metrics, report, store
     from tagland.experiments.plan import build_plan
+    from tagland.output_dir import check_out_dir
 
     cfg, source = _settings(config, scenario, {
         "trials": trials, "seed": seed, "workers": workers, "scheduler": scheduler,
         "connect_timeout": connect_timeout, "chunk_size": chunk_size,
     })
     plan = build_plan(cfg, vary_flags=vary, compare_flags=compare, set_flags=set_, source=source)
+    check_out_dir(out, resume=store.BATCH_JSON)  # before any worker starts (the store checks it again)
     if cfg.scheduler:
         execution.check_scheduler(cfg.scheduler)
     trial_fn = TRIAL_FN or execution.simulate_trial
     all_trials = plan.trials()
     t0 = time.monotonic()
     with execution.open_pool(cfg.workers, cfg.scheduler, cfg.connect_timeout) as pool, store.TrialStore(out, plan) as st:
+        if st.repaired:
+            print(f"tagland: warning: {st.repaired}", file=sys.stderr)
         if st.code_changed:
             print(f"tagland: warning: {out}: the tagland source changed since this batch began; "
                   "new trials may not be comparable with the ones already there", file=sys.stderr)

@@ -7,17 +7,17 @@ nothing is written for it; the others are still processed; the exit status is th
 
 from __future__ import annotations
 
-import contextlib
 import json
 import os
 import sys
-import tempfile
 from pathlib import Path
 from typing import Iterator, Optional
 
 import typer
 
 from tagland.errors import UserError
+from tagland.output_dir import write_file_atomic
+from tagland.quiet import quiet_stderr
 
 VIDEO_EXTS = {".mp4", ".avi", ".mkv", ".mov", ".webm", ".m4v", ".mpg", ".mpeg", ".wmv", ".flv", ".ts", ".mjpeg"}
 IMAGE_EXTS = {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".webp", ".pgm", ".ppm", ".pnm"}
@@ -47,6 +47,7 @@ def detect(
 
     board = load_board(board_file) if board_file is not None else None
     camera = load_calibration(calibration) if calibration is not None else None
+    made_annotate = annotate is not None and not annotate.exists()
     if annotate is not None:
         if annotate.exists() and not annotate.is_dir():
             raise UserError(f"{annotate}: --annotate needs a directory, this is a file")
@@ -70,6 +71,8 @@ def detect(
             bad += 1
             sys.stdout.flush()
             print(f"tagland: error: {' '.join(str(exc).split())}", file=sys.stderr)
+    if made_annotate and not any(annotate.iterdir()):
+        annotate.rmdir()  # every input was bad: leave nothing behind
     if bad:
         raise typer.Exit(2)
 
@@ -117,6 +120,9 @@ def open_source(src: str, want_color: bool = False, max_frames: int | None = Non
         raise UserError(f"{src}: no such file")
     if p.is_dir():
         raise UserError(f"{src}: is a directory, not an image or video")
+    if not p.is_file():  # reading a FIFO blocks until a writer comes; a device is not a file
+        raise UserError(f"{src}: is {'a FIFO' if p.is_fifo() else 'a socket' if p.is_socket() else 'a device'}, "
+                        "not an image or video file (cameras: /dev/videoN or N)")
     try:
         with open(p, "rb") as f:
             head = f.read(16)
@@ -144,39 +150,21 @@ def _image(p: Path, src: str, want_color: bool) -> tuple:
     except (UnidentifiedImageError, Exception) as exc:  # any failure of the strict decoder (EOFError, struct.error...)
         msg = str(exc).split("(")[0].strip() or exc.__class__.__name__
         raise UserError(f"{src}: broken image ({msg})") from None
-    gray = cv2.imread(str(p), cv2.IMREAD_GRAYSCALE)
+    with quiet_stderr():  # libpng's warnings on odd chunks
+        gray = cv2.imread(str(p), cv2.IMREAD_GRAYSCALE)
+        color = cv2.imread(str(p), cv2.IMREAD_COLOR) if want_color and gray is not None else None
     if gray is None:
         raise UserError(f"{src}: cannot decode the image")
-    color = cv2.imread(str(p), cv2.IMREAD_COLOR) if want_color else None
     return 0, gray, color
-
-
-@contextlib.contextmanager
-def _quiet_stderr():
-    """Silence C-level stderr (OpenCV's and FFmpeg's own warnings) so a bad input stays one line."""
-    sys.stderr.flush()
-    try:
-        saved = os.dup(2)
-    except OSError:  # no usable fd 2: nothing to silence
-        yield
-        return
-    devnull = os.open(os.devnull, os.O_WRONLY)
-    try:
-        os.dup2(devnull, 2)
-        yield
-    finally:
-        os.dup2(saved, 2)
-        os.close(saved)
-        os.close(devnull)
 
 
 def _video(src: str, target, want_color: bool, max_frames: int | None, what: str) -> Iterator[tuple]:
     import cv2
 
-    with _quiet_stderr():
+    with quiet_stderr():
         cap = cv2.VideoCapture(target)
         opened = cap.isOpened()
-    with _quiet_stderr():
+    with quiet_stderr():
         ok, frame = cap.read() if opened else (False, None)
     if not opened:
         cap.release()
@@ -193,7 +181,7 @@ def _video(src: str, target, want_color: bool, max_frames: int | None, what: str
                 gray = frame if frame.ndim == 2 else cv2.cvtColor(frame, cv2.COLOR_BGR2GRAY)
                 yield k, gray, (frame if want_color else None)
                 k += 1
-                with _quiet_stderr():
+                with quiet_stderr():
                     ok, frame = cap.read()
         finally:
             cap.release()
@@ -226,12 +214,8 @@ def _write_annotated(out_dir: Path, src: str, k: int, image, dets, board, camera
     stem = Path(src).stem if _camera_index(src) is None else f"camera{Path(src).name}"
     name = f"{stem}.png" if k == 0 and Path(src).suffix.lower() not in VIDEO_EXTS and _camera_index(src) is None \
         else f"{stem}_{k:06d}.png"
-    fd, tmp = tempfile.mkstemp(suffix=".png", dir=out_dir)
-    os.close(fd)
-    try:
-        if not cv2.imwrite(tmp, img):
-            raise UserError(f"{out_dir / name}: cannot write")
-        os.replace(tmp, out_dir / name)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+    def write(tmp: Path) -> None:
+        if not cv2.imwrite(str(tmp), img):
+            raise OSError(f"OpenCV could not write {tmp.name}")
+
+    write_file_atomic(out_dir / name, write)

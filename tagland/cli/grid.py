@@ -11,8 +11,6 @@ column (image x), j the row (image y).
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 from pathlib import Path
 from typing import Optional
 
@@ -67,11 +65,8 @@ def _text(cfg, cells) -> str:
 
 
 def _draw(path: Path, cfg, cells) -> None:
-    from tagland.errors import UserError
+    from tagland.output_dir import write_file_atomic
 
-    parent = path.expanduser().resolve().parent
-    if not parent.is_dir():
-        raise UserError(f"{path}: directory {parent} does not exist")
     import matplotlib
 
     matplotlib.use("Agg")
@@ -111,14 +106,7 @@ def _draw(path: Path, cfg, cells) -> None:
     ax_c.legend(fontsize=8)
     ax_c.grid(alpha=0.3)
     fig.tight_layout()
-    fd, tmp = tempfile.mkstemp(suffix=".png", dir=parent)
-    os.close(fd)
     try:
-        fig.savefig(tmp, format="png", dpi=110)
-        os.replace(tmp, path)
-    except OSError as exc:
-        raise UserError(f"{path}: cannot write ({exc.__class__.__name__})") from None
+        write_file_atomic(path, lambda tmp: fig.savefig(tmp, format="png", dpi=110))
     finally:
         plt.close(fig)
-        if os.path.exists(tmp):
-            os.unlink(tmp)

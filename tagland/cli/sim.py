@@ -87,7 +87,10 @@ def sim(
     if out is None:
         out = Path("runs") / time.strftime("%Y%m%d-%H%M%S", time.gmtime())
     check_out_dir(out)
-    summary = _run_with_progress(sc, out, not no_video)
+    try:
+        summary = _run_with_progress(sc, out, not no_video)
+    except OSError as exc:  # a full disk: the staged outputs are already removed
+        raise UserError(f"--out {out}: cannot write the outputs ({exc.strerror or exc})") from None
     typer.echo(result_paragraph(summary, out))
     return 0
 

@@ -6,6 +6,6 @@ flags are turned into models only through `validate` / `load_toml`, so a bad val
 `UserError` line that names the field.
 """
 
-from tagland.config.base import StrictModel, load_toml, validate
+from tagland.config.base import StrictModel, load_config_file, load_json, load_toml, validate
 
-__all__ = ["StrictModel", "load_toml", "validate"]
+__all__ = ["StrictModel", "load_config_file", "load_json", "load_toml", "validate"]

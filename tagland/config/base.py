@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import json
 import sys
 from pathlib import Path
 from typing import Any, TypeVar
 
 from pydantic import BaseModel, ConfigDict, ValidationError
 
+from tagland.config.files import check_depth, read_user_text
 from tagland.errors import UserError
 
 if sys.version_info >= (3, 11):
@@ -32,7 +34,7 @@ def _first_error(exc: ValidationError) -> str:
     msg = err["msg"]
     if msg.startswith("Value error, "):
         msg = msg[len("Value error, ") :]
-    return f"{where}: {msg} (got {err.get('input')!r})"
+    return _short(f"{where}: {msg}", 200) + f" (got {_short(repr(err.get('input')), 60)})"
 
 
 def validate(model: type[M], data: dict[str, Any], source: str) -> M:
@@ -46,15 +48,36 @@ def validate(model: type[M], data: dict[str, Any], source: str) -> M:
 def load_toml(path: str | Path) -> dict[str, Any]:
     """Read a TOML file into a dict, with one-line errors for missing/unreadable/invalid files."""
     p = Path(path)
+    text = read_user_text(p, "TOML file")
     try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise UserError(f"{p}: no such file") from None
-    except IsADirectoryError:
-        raise UserError(f"{p}: is a directory, not a TOML file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise UserError(f"{p}: cannot read ({exc.__class__.__name__})") from None
-    try:
-        return tomllib.loads(text)
+        return check_depth(tomllib.loads(text), str(p))
     except tomllib.TOMLDecodeError as exc:
-        raise UserError(f"{p}: not valid TOML ({exc})") from None
+        raise UserError(f"{p}: not valid TOML ({_short(str(exc))})") from None
+    except RecursionError:
+        raise UserError(f"{p}: nested too deeply") from None
+
+
+def load_json(path: str | Path) -> dict[str, Any]:
+    """Read a JSON file holding an object, with the same one-line errors and limits as load_toml."""
+    p = Path(path)
+    text = read_user_text(p, "JSON file")
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise UserError(f"{p}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
+    except RecursionError:
+        raise UserError(f"{p}: nested too deeply") from None
+    if not isinstance(data, dict):
+        raise UserError(f"{p}: must hold an object")
+    return check_depth(data, str(p))
+
+
+def load_config_file(path: str | Path) -> dict[str, Any]:
+    """A .json file as JSON, anything else as TOML."""
+    return load_json(path) if Path(path).suffix.lower() == ".json" else load_toml(path)
+
+
+def _short(text: str, limit: int = 120) -> str:
+    """One line of at most `limit` characters: error lines never echo a whole file back."""
+    text = " ".join(text.split())
+    return text if len(text) <= limit else text[: limit - 3] + "..."

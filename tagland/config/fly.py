@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import Field
+from pydantic import Field, field_validator
 
 from tagland.config.base import StrictModel
 
@@ -58,3 +58,12 @@ class FlyConfig(StrictModel):
         "px4", description="'px4' = MAV_FRAME_LOCAL_NED x/y/z; 'ardupilot' = MAV_FRAME_BODY_FRD angles + distance."
     )
     watchdog: WatchdogConfig = WatchdogConfig()
+
+    @field_validator("controller")
+    @classmethod
+    def _known_preset(cls, v: str) -> str:  # checked with the flags, before anything connects
+        from tagland.config.pilot import PRESETS
+
+        if v not in PRESETS:
+            raise ValueError(f"unknown pilot preset '{v}' (choose from {', '.join(PRESETS)})")
+        return v

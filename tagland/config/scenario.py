@@ -14,6 +14,9 @@ from pydantic import Field
 from tagland.config.base import StrictModel
 
 RoverPath = Literal["circle", "line", "figure8"]
+# Positions stay within this of home (m): the physics integrates in float64 metres around the
+# origin, and 1e12 m (accepted once) left MuJoCo unstable while the run was recorded as a timeout.
+AREA_M = 1000.0
 Profile = Literal["linear", "table"]
 
 
@@ -24,18 +27,18 @@ class ScenarioConfig(StrictModel):
     rover_radius: float = Field(
         5.0, gt=0.0, le=200.0, description="Circle radius / figure-8 lobe radius / half line length, m (paper: 5)."
     )
-    rover_center_north: float = Field(0.0, description="Centre of the rover's path, north of home, m.")
-    rover_center_east: float = Field(0.0, description="Centre of the rover's path, east of home, m.")
-    rover_phase_deg: float = Field(0.0, description="Where on its path the rover starts, degrees.")
+    rover_center_north: float = Field(0.0, ge=-AREA_M, le=AREA_M, description="Centre of the rover's path, north of home, m.")
+    rover_center_east: float = Field(0.0, ge=-AREA_M, le=AREA_M, description="Centre of the rover's path, east of home, m.")
+    rover_phase_deg: float = Field(0.0, ge=-360.0, le=360.0, description="Where on its path the rover starts, degrees.")
 
     # --- the vehicle ---
     start_altitude: float = Field(8.0, gt=0.5, le=50.0, description="Take-off / search altitude, m (paper: 8).")
-    start_north: float = Field(0.0, description="Vehicle start position north of home, m (paper: origin).")
-    start_east: float = Field(0.0, description="Vehicle start position east of home, m (paper: origin).")
+    start_north: float = Field(0.0, ge=-AREA_M, le=AREA_M, description="Vehicle start position north of home, m (paper: origin).")
+    start_east: float = Field(0.0, ge=-AREA_M, le=AREA_M, description="Vehicle start position east of home, m (paper: origin).")
 
     # --- weather ---
     wind: float = Field(0.0, ge=0.0, le=20.0, description="Steady wind speed, m/s.")
-    wind_direction_deg: float = Field(0.0, description="Direction the wind blows from, degrees from north.")
+    wind_direction_deg: float = Field(0.0, ge=-360.0, le=360.0, description="Direction the wind blows from, degrees from north.")
     gust: float = Field(0.0, ge=0.0, le=20.0, description="Gust amplitude (std of a random gust process), m/s.")
 
     # --- the camera's imperfections and the vision link ---

@@ -47,11 +47,11 @@ def arm_label(overrides: dict[str, Any]) -> str:
     return " ".join(f"{k}={v}" for k, v in overrides.items()) or NO_ARM
 
 
-def expand_compare(compare: dict[str, list[Any]], source: str = "--compare") -> list[Arm]:
+def expand_compare(compare: dict[str, list[Any]], source: str | dict[str, str] = "--compare") -> list[Arm]:
     """Cartesian product of the compare keys, in the order given: {a: [1, 2], b: [x]} -> a=1 b=x, a=2 b=x."""
     keys, values = [], []
     for key, raw in compare.items():
-        where = f"{source} {key}"
+        where = f"{source.get(key, '--compare') if isinstance(source, dict) else source} {key}"  # the file or the flag
         if not raw:
             raise UserError(f"{where}: empty list of values to compare")
         typed = [dist.check_value(key, v, where) for v in raw]
@@ -119,6 +119,7 @@ def build_plan(cfg: BatchConfig, vary_flags: list[str] = (), compare_flags: list
     fixed: dict[str, Any] = {k: dist.check_value(k, v, f"{source}: scenario") for k, v in cfg.scenario.items()}
     dists: dict[str, dist.Distribution] = {k: dist.from_config(k, raw, source) for k, raw in cfg.vary.items()}
     compare: dict[str, list[Any]] = {k: list(v) for k, v in cfg.compare.items()}
+    compare_from = {k: f"{source}: compare" for k in compare}  # where each entry came from, for errors
     clash = (set(dists) & set(compare)) | (set(fixed) & set(compare)) | (set(fixed) & set(dists))
     if clash:
         raise UserError(f"{source}: '{sorted(clash)[0]}' is in more than one of [scenario], [vary], [compare]")
@@ -140,7 +141,8 @@ def build_plan(cfg: BatchConfig, vary_flags: list[str] = (), compare_flags: list
         key, values = parse_compare_flag(text)
         take(key)
         compare[key] = values
-    arms = expand_compare(compare)
+        compare_from[key] = "--compare"
+    arms = expand_compare(compare, compare_from)
 
     # One full scenario per arm, validated now, so cross-field problems surface before any run.
     for arm in arms:

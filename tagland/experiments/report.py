@@ -46,9 +46,9 @@ def deck_point(summary: dict[str, Any]) -> tuple[float, float] | None:
 
 
 def write_atomic(path: Path, text: str) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text, encoding="utf-8")
-    tmp.replace(path)
+    from tagland.output_dir import write_text_atomic
+
+    write_text_atomic(path, text)
 
 
 def write_summary(out: Path, summary: dict[str, Any], definition: dict[str, Any], extra: dict[str, Any]) -> dict[str, Any]:

@@ -1,7 +1,8 @@
 """OUT/trials.csv: one row per finished trial, appended and flushed as each one completes.
 
 The file is the batch's only state. On open the store reads the trial ids already present (a
-rerun skips them), cuts a half-written last line left by a kill, and refuses an OUT that holds a
+rerun skips them), repairs what a kill or an edit damaged (a line cut short, a corrupt row, a lost
+header: see `trials_file`; those trials run again), and refuses an OUT that holds a
 different batch (OUT/batch.json keeps the plan's fingerprint) or that another batch is writing
 (an flock on OUT/.lock). A trial id is never written twice.
 """
@@ -20,7 +21,9 @@ from typing import Any
 
 from tagland import __version__
 from tagland.errors import UserError
+from tagland.experiments import trials_file
 from tagland.experiments.plan import Plan, Trial
+from tagland.output_dir import check_out_dir, write_file_atomic, write_text_atomic
 
 TRIALS_CSV = "trials.csv"
 BATCH_JSON = "batch.json"
@@ -38,6 +41,7 @@ RESULT_COLUMNS = [
     "wall_time_s",
     "real_time_factor",
 ]
+COPIES = ("seed", *RESULT_COLUMNS)  # columns that repeat the summary's values (checked when read back)
 ERROR_OUTCOME = "error"  # the trial function raised: a bug, recorded (and counted a failure), not retried
 
 
@@ -98,21 +102,9 @@ def _cell(value: Any) -> str:
         return "true" if value else "false"
     if isinstance(value, float):
         return repr(value)
-    return str(value)
-
-
-def parse_cell(text: str) -> Any:
-    """CSV text back to a value: '' -> None, true/false -> bool, numbers -> int/float, else the text."""
-    if text == "":
-        return None
-    if text in ("true", "false"):
-        return text == "true"
-    for kind in (int, float):
-        try:
-            return kind(text)
-        except ValueError:
-            pass
-    return text
+    # one trial, one line: a newline inside a cell (a traceback) would let one damaged line
+    # take the next trial with it when the file is read back
+    return str(value).replace("\r\n", " | ").replace("\n", " | ").replace("\r", " | ")
 
 
 class TrialStore:
@@ -124,11 +116,14 @@ class TrialStore:
         self.columns = columns_for(plan)
         self.done: set[str] = set()
         self.code_changed = False  # resumed with a different tagland source than the batch began with
+        self.repaired: str | None = None  # what was wrong with trials.csv when it was opened, if anything
+        self._arms = {a.label for a in plan.arms}
         self._file: io.TextIOWrapper | None = None
         self._lock: io.TextIOWrapper | None = None
 
     # --- lifecycle ---
     def __enter__(self) -> "TrialStore":
+        check_out_dir(self.out, resume=BATCH_JSON)  # new, empty, or this batch's own directory
         try:
             self.out.mkdir(parents=True, exist_ok=True)
         except (FileExistsError, NotADirectoryError):
@@ -143,9 +138,11 @@ class TrialStore:
             raise UserError(f"{self.out}: another tagland batch is writing to this directory") from None
         self._check_batch_json()
         path = self.out / TRIALS_CSV
-        if path.exists():
-            self._repair_tail(path)
-            self.done = {r["trial_id"] for r in read_rows(self.out)}
+        found = trials_file.scan(path, self.columns, COPIES, self._foreign)
+        if not found.clean:  # keep the good rows, set the corrupt lines aside; their trials run again
+            self.repaired = trials_file.describe(found, path)
+            self._set_aside(found)
+        self.done = {r["trial_id"] for r in found.rows}
         new = not path.exists() or path.stat().st_size == 0
         self._file = open(path, "a", newline="", encoding="utf-8")
         self._writer = csv.DictWriter(self._file, fieldnames=self.columns)
@@ -193,32 +190,44 @@ class TrialStore:
         if (self.out / TRIALS_CSV).exists():
             raise UserError(f"{self.out}: has {TRIALS_CSV} but no {BATCH_JSON}; not a tagland batch directory")
         doc = {**mine, "definition": self.plan.definition(), "tagland_version": __version__, "code": code_digest()}
-        tmp = path.with_suffix(".json.tmp")
-        tmp.write_text(json.dumps(_jsonable(doc), indent=2, sort_keys=True) + "\n", encoding="utf-8")
-        tmp.replace(path)
+        write_text_atomic(path, json.dumps(_jsonable(doc), indent=2, sort_keys=True) + "\n")
 
-    @staticmethod
-    def _repair_tail(path: Path) -> None:
-        """A kill during a write can leave a last line without its newline: cut it (it is re-run)."""
-        with open(path, "rb+") as f:
-            data = f.read()
-            if data and not data.endswith(b"\n"):
-                f.truncate(data.rfind(b"\n") + 1)
+    def _foreign(self, row: dict[str, Any]) -> str | None:
+        """Why a row read back cannot be a trial of this plan (its id, arm, index and seed agree)."""
+        from tagland.experiments.distributions import trial_seed
+
+        index, arm = row.get("index"), row.get("arm")
+        if arm not in self._arms or not isinstance(index, int) or isinstance(index, bool) or index < 0:
+            return "not a trial of this batch (arm or index)"
+        if row["trial_id"] != f"{arm}/{index}" or row.get("seed") != trial_seed(self.plan.base_seed, index):
+            return "trial id, arm, index and seed disagree"
+        return None
+
+    def _set_aside(self, found: trials_file.Scan) -> None:
+        if found.corrupt:
+            with open(self.out / trials_file.CORRUPT_TXT, "a", encoding="utf-8") as f:
+                for number, why, line in found.corrupt:
+                    f.write(f"# line {number}: {why}\n{line}\n")
+                f.flush()
+                os.fsync(f.fileno())
+
+        def write(tmp: Path) -> None:
+            with open(tmp, "w", newline="", encoding="utf-8") as f:
+                w = csv.writer(f)
+                w.writerow(self.columns)
+                w.writerows(found.raw)
+                f.flush()
+                os.fsync(f.fileno())
+
+        write_file_atomic(self.out / TRIALS_CSV, write)
 
 
 def read_rows(out_dir: str | Path) -> list[dict[str, Any]]:
-    """The finished trials of a batch directory, typed, first occurrence of each id only."""
-    path = Path(out_dir) / TRIALS_CSV
-    if not path.exists():
+    """The finished trials of a batch directory, typed, first occurrence of each id only (corrupt
+    lines are skipped: the store sets them aside and re-runs them when it opens the directory)."""
+    out = Path(out_dir)
+    try:
+        columns = json.loads((out / BATCH_JSON).read_text(encoding="utf-8"))["columns"]
+    except (OSError, ValueError, KeyError, TypeError):
         return []
-    rows, seen = [], set()
-    with open(path, newline="", encoding="utf-8") as f:
-        for raw in csv.DictReader(f):
-            if raw.get("trial_id") in seen or None in raw.values():
-                continue  # duplicate id, or a short (cut) line
-            seen.add(raw["trial_id"])
-            row = {k: (v if k in ("trial_id", "arm", "summary", "error") else parse_cell(v)) for k, v in raw.items()}
-            row["summary"] = json.loads(row["summary"]) if row.get("summary") else {}
-            row["error"] = row["error"] or None
-            rows.append(row)
-    return rows
+    return trials_file.scan(out / TRIALS_CSV, columns, COPIES).rows

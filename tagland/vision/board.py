@@ -23,9 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
-from tagland.config import load_toml, validate
+from tagland.config import load_config_file, validate
 from tagland.config.vision import BoardConfig
-from tagland.errors import UserError
 
 
 @dataclass(frozen=True)
@@ -79,18 +78,4 @@ def default_board() -> Board:
 
 def load_board(path: str | Path) -> Board:
     """Read a board file (.toml or .json); any problem is one UserError naming the file."""
-    import json
-
-    p = Path(path)
-    if p.suffix.lower() == ".json":
-        if not p.is_file():
-            raise UserError(f"{p}: {'is a directory' if p.is_dir() else 'no such file'}")
-        try:
-            data = json.loads(p.read_text(encoding="utf-8"))
-        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-            raise UserError(f"{p}: not valid JSON ({exc.__class__.__name__})") from None
-        if not isinstance(data, dict):
-            raise UserError(f"{p}: a board file must hold an object")
-    else:
-        data = load_toml(p)
-    return board_from_config(validate(BoardConfig, data, str(p)))
+    return board_from_config(validate(BoardConfig, load_config_file(path), str(path)))

@@ -7,8 +7,6 @@ A thin grey outline marks the board's edge and a caption under the tags says wha
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -91,29 +89,9 @@ def draw_board(board: Board, out: str | Path, dpi: float = 100.0) -> Path:
     px = board.length_m / M_PER_INCH * dpi * board.width_m / M_PER_INCH * dpi
     if ext == ".png" and px > 1.5e9:
         raise UserError(f"--dpi {dpi:g}: the PNG would have {px / 1e6:.0f} Mpx; use a lower --dpi or .pdf")
-    parent = p.parent if str(p.parent) else Path(".")
-    if not parent.is_dir():
-        raise UserError(f"{p}: directory {parent} does not exist")
-    if p.is_dir():
-        raise UserError(f"{p}: is a directory")
-    try:
-        fd, tmp = tempfile.mkstemp(suffix=ext, dir=parent, prefix=".board-")
-    except OSError as exc:
-        raise UserError(f"{p}: cannot write ({exc.strerror})") from None
-    os.close(fd)
-    try:
-        if ext == ".pdf":
-            _draw_vector(board, tmp)
-        else:
-            _draw_png(board, tmp, dpi)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the file the usual mode
-        os.replace(tmp, p)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-    return p
+    from tagland.output_dir import write_file_atomic
+
+    return write_file_atomic(p, lambda tmp: _draw_vector(board, tmp) if ext == ".pdf" else _draw_png(board, tmp, dpi))
 
 
 def read_png_dpi(path: str | Path) -> tuple[float, np.ndarray]:

@@ -15,7 +15,13 @@ from pathlib import Path
 import numpy as np
 
 from tagland.errors import UserError
+from tagland.quiet import quiet_stderr
 from tagland.vision.camera import CameraModel
+
+# Bounds of a real camera, so that no later projection overflows (fx = 1e308 did):
+MAX_FOCAL_PX = 1e6  # fx, fy, cx, cy, px (a 640 px camera with a 1e6 px focal length sees 0.04 deg)
+MAX_DISTORTION = 1e4  # |k1..k6, p1, p2, s1..s4, tx, ty|; OpenCV's rational model fits stay far below
+MAX_IMAGE_PX = 65536  # image_width, image_height
 
 
 def _numbers(node, name: str, where: str) -> np.ndarray:
@@ -38,8 +44,8 @@ def _integer(fs, name: str, where: str) -> int:
     node = fs.getNode(name)
     if node.empty():
         raise UserError(f"{where}: no {name}")
-    if not (node.isInt() or node.isReal()) or node.real() != int(node.real()) or node.real() < 1:
-        raise UserError(f"{where}: {name} must be a positive integer")
+    if not (node.isInt() or node.isReal()) or not 1 <= node.real() <= MAX_IMAGE_PX or node.real() != int(node.real()):
+        raise UserError(f"{where}: {name} must be an integer 1..{MAX_IMAGE_PX}")
     return int(node.real())
 
 
@@ -47,15 +53,17 @@ def load_calibration(path: str | Path) -> CameraModel:
     """Read an OpenCV FileStorage (YAML/JSON) or ROS camera_info YAML calibration file."""
     import cv2
 
+    from tagland.config.files import read_user_text
+
     p = Path(path)
     where = str(p)
-    if not p.exists():
-        raise UserError(f"{where}: no such file")
-    if p.is_dir():
-        raise UserError(f"{where}: is a directory, not a calibration file")
+    text = read_user_text(p, "calibration file")  # bounded, never a FIFO or a device
+    if p.suffix.lower() == ".json" and not text.lstrip().startswith("{"):
+        text = "{}"  # in memory OpenCV tells the format by content; a .json file must be JSON
     try:
-        fs = cv2.FileStorage(where, cv2.FILE_STORAGE_READ)
-        opened = fs.isOpened()
+        with quiet_stderr():  # OpenCV's parser prints its own complaints on stderr
+            fs = cv2.FileStorage(text, cv2.FILE_STORAGE_READ | cv2.FILE_STORAGE_MEMORY)
+            opened = fs.isOpened()
     except (cv2.error, SystemError):  # cv2's parser raises SystemError on some malformed files
         opened = False
     if not opened:
@@ -70,8 +78,12 @@ def load_calibration(path: str | Path) -> CameraModel:
         K = K.reshape(3, 3)
         if K[0, 0] <= 0 or K[1, 1] <= 0 or K[2, 2] != 1.0 or np.any(K[2, :2] != 0) or K[1, 0] != 0:
             raise UserError(f"{where}: camera_matrix is not a pinhole intrinsic matrix (fx, fy > 0, last row 0 0 1)")
+        if np.max(np.abs(K)) > MAX_FOCAL_PX:
+            raise UserError(f"{where}: camera_matrix values beyond {MAX_FOCAL_PX:g} px (fx, fy, cx, cy of a real camera)")
         dn = fs.getNode("distortion_coefficients")
         dist = np.zeros(0) if dn.empty() else _numbers(dn, "distortion_coefficients", where)
+        if np.any(np.abs(dist) > MAX_DISTORTION):
+            raise UserError(f"{where}: distortion_coefficients beyond +-{MAX_DISTORTION:g}")
         if dist.size not in (0, 4, 5, 8, 12, 14):
             raise UserError(f"{where}: distortion_coefficients must have 4, 5, 8, 12 or 14 values, has {dist.size}")
         model = fs.getNode("distortion_model")
