@@ -188,3 +188,29 @@ def test_signals_during_fly_before_a_vehicle_answers(tmp_path, video, sig):
     if not ok:
         tally.broke("signals", f"fly {signal.Signals(sig).name}: rc {r.returncode} {r.stderr[-300:]}")
     assert ok, (r.returncode, r.stderr[-600:])
+
+
+def test_detect_annotate_leaves_nothing_when_every_input_is_bad(tmp_path, capsys):
+    from tagland.cli.main import main
+
+    bad = tmp_path / "x.png"
+    bad.write_bytes(b"not a png")
+    tally.tried("--out rule")
+    rc = main(["detect", "--annotate", str(tmp_path / "annotated"), str(bad)])
+    ok = rc == 2 and _one_error_line(capsys.readouterr().err) and not (tmp_path / "annotated").exists()
+    if not ok:
+        tally.broke("--out rule", f"detect --annotate with only bad inputs: rc {rc}")
+    assert ok
+
+
+def test_fly_unknown_controller_is_one_line_before_connecting(tmp_path, capsys, video):
+    from tagland.cli.main import main
+
+    tally.tried("--out rule")
+    rc = main(["fly", "--connect", "udpin://127.0.0.1:9", "--camera", video, "--controller", "nope",
+               "--out", str(tmp_path / "fly")])
+    err = capsys.readouterr().err
+    ok = rc == 2 and _one_error_line(err) and "nope" in err and not (tmp_path / "fly").exists()
+    if not ok:
+        tally.broke("--out rule", f"fly --controller nope: rc {rc} {err[-200:]}")
+    assert ok, err
