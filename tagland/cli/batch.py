@@ -37,8 +37,10 @@ def _settings(config: Optional[Path], scenario: Optional[Path], flags: dict[str,
     data: dict[str, Any] = load_toml(config) if config else {}
     source = str(config) if config else "flags"
     if scenario:
-        base = load_toml(scenario)
-        validate(ScenarioConfig, base, str(scenario))  # its own errors name its own file
+        from tagland.config.scenario_presets import scenario_source
+
+        base, label = scenario_source(scenario)  # a file, or the name of a shipped preset
+        validate(ScenarioConfig, base, label)  # its own errors name its own file
         data["scenario"] = {**base, **data.get("scenario", {})}
     data.update({k: v for k, v in flags.items() if v is not None})
     return validate(BatchConfig, data, source), source
@@ -51,7 +53,7 @@ def batch(
     vary: list[str] = typer.Option([], "--vary", metavar="KEY=LO:HI|KEY=A,B", help="Sample a scenario key per trial: KEY=LO:HI (uniform) or KEY=A,B,C (choice). Repeatable."),
     set_: list[str] = typer.Option([], "--set", metavar="KEY=VALUE", help="Fix a scenario key: KEY=VALUE. Repeatable."),
     compare: list[str] = typer.Option([], "--compare", metavar="KEY=A,B", help="Arms side by side: KEY=A,B (e.g. profile=linear,table). Repeatable: cartesian product."),
-    scenario: Optional[Path] = typer.Option(None, "--scenario", help="Base scenario TOML (the keys of `tagland sim`)."),
+    scenario: Optional[Path] = typer.Option(None, "--scenario", metavar="FILE.toml|NAME", help="Base scenario: a TOML file (the keys of `tagland sim`) or a preset: realistic, ship, highway, city, faults."),
     config: Optional[Path] = typer.Option(None, "--config", help="Batch TOML ([scenario], [vary], [compare], trials, ...)."),
     workers: Optional[int] = typer.Option(None, "--workers", "-j", help="Local worker processes [default: core count]."),
     scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler tcp://HOST:PORT (run there instead of locally)."),

@@ -3,6 +3,7 @@
     tagland sim                                  # the paper's scenario, outputs in runs/<timestamp>
     tagland sim --rover-speed 2 --seed 3 --no-video --out runs/fast
     tagland sim --scenario my.toml --controller paper
+    tagland sim --scenario ship                  # a shipped preset: realistic, ship, highway, city, faults
     tagland sim --mavlink udp://127.0.0.1:14540  # real time, as a PX4 vehicle for `tagland fly`
 
 Flags override the keys of --scenario FILE.toml (the same keys as the flags, snake_case).
@@ -26,18 +27,19 @@ def register(app: typer.Typer) -> None:
 
 def load_scenario(scenario_file: Optional[Path], flags: dict[str, Any]):
     """File keys, then flags on top, validated together (unknown keys / bad values -> UserError)."""
-    from tagland.config import load_toml, validate
+    from tagland.config import validate
     from tagland.config.scenario import ScenarioConfig
+    from tagland.config.scenario_presets import scenario_source
 
-    data: dict[str, Any] = load_toml(scenario_file) if scenario_file else {}
+    data, label = scenario_source(scenario_file) if scenario_file else ({}, "flags")
     if scenario_file:
-        validate(ScenarioConfig, data, str(scenario_file))  # errors in the file name the file
+        validate(ScenarioConfig, data, label)  # errors in the file name the file
     data.update({k: v for k, v in flags.items() if v is not None})
-    return validate(ScenarioConfig, data, "flags" if not scenario_file else f"{scenario_file} + flags")
+    return validate(ScenarioConfig, data, "flags" if not scenario_file else f"{label} + flags")
 
 
 def sim(
-    rover_path: Optional[str] = typer.Option(None, "--rover-path", help="circle | line | figure8 [default: circle]."),
+    rover_path: Optional[str] = typer.Option(None, "--rover-path", help="circle | line | figure8 | random | waypoints [default: circle]."),
     rover_speed: Optional[str] = typer.Option(None, "--rover-speed", metavar="M_S", help="Rover speed, m/s [default: 1]."),
     rover_radius: Optional[str] = typer.Option(None, "--rover-radius", metavar="M", help="Path radius, m [default: 5]."),
     start_altitude: Optional[str] = typer.Option(None, "--start-altitude", metavar="M", help="Take-off / search altitude, m [default: 8]."),
@@ -48,7 +50,7 @@ def sim(
     max_duration: Optional[str] = typer.Option(None, "--max-duration", metavar="S", help="Simulated-time limit, s [default: 150]."),
     no_video: bool = typer.Option(False, "--no-video", help="Skip onboard.mp4 (faster)."),
     out: Optional[Path] = typer.Option(None, "--out", metavar="DIR", help="Output directory [default: runs/<timestamp>]."),
-    scenario: Optional[Path] = typer.Option(None, "--scenario", metavar="FILE.toml", help="Scenario file with the same keys."),
+    scenario: Optional[Path] = typer.Option(None, "--scenario", metavar="FILE.toml|NAME", help="Scenario file with the same keys, or a preset: realistic, ship, highway, city, faults."),
     mavlink: Optional[str] = typer.Option(None, "--mavlink", metavar="URL", help="Serve the simulator in real time as a PX4 MAVLink vehicle at URL."),
     gcs: Optional[str] = typer.Option(None, "--gcs", metavar="URL", help="With --mavlink: the ground-station link, or none [default: udp://127.0.0.1:14550, as PX4 SITL]."),
     camera_url: Optional[str] = typer.Option(None, "--camera-url", metavar="URL", help="With --mavlink: stream the onboard camera at URL (MJPEG over HTTP)."),

@@ -61,7 +61,8 @@ class BatchConfig(StrictModel):
         description="Target wall time of one task when chunk_size is adaptive: long enough that the "
         "per-task overhead (~ms) does not matter, short enough that an interrupted run loses little.",
     )
-    scenario: dict[str, Scalar] = Field(default_factory=dict, description="Fixed scenario keys.")
+    scenario: dict[str, Union[Scalar, list[dict[str, Scalar]]]] = Field(
+        default_factory=dict, description="Fixed scenario keys (`faults` is a list of tables).")
     vary: dict[str, Union[UniformRange, list[Scalar], Scalar]] = Field(
         default_factory=dict, description="Per-trial sampled keys: {min, max} range, [choices], or a constant."
     )

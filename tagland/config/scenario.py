@@ -3,17 +3,25 @@
 Keys are the same in a `--scenario FILE.toml` and as `tagland sim` flags (`rover_speed` is
 `--rover-speed`). Defaults are the paper's scenario (section 4): the vehicle starts on the ground
 at the origin, climbs to 8 m, and the rover drives a circle of radius 5 m at 1 m/s.
+`preset = "NAME"` (or `--scenario NAME`) starts from a shipped preset
+(`tagland.config.scenario_presets`); keys given with it override the preset's.
+
+The frame stamp contract (the vision link): a frame captured at true time c arrives at the pilot
+at c + latency + jitter (frames in order), and `Observation.capture_time` is that arrival stamp,
+as a camera driver gives it; the pilot must estimate the latency itself. The true capture time
+and each frame's latency go to telemetry only.
 """
 
 from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import Field
+from pydantic import Field, ValidationInfo, field_validator, model_validator
 
 from tagland.config.base import StrictModel
+from tagland.config.faults import FaultSpec
 
-RoverPath = Literal["circle", "line", "figure8"]
+RoverPath = Literal["circle", "line", "figure8", "random", "waypoints"]
 # Positions stay within this of home (m): the physics integrates in float64 metres around the
 # origin, and 1e12 m (accepted once) left MuJoCo unstable while the run was recorded as a timeout.
 AREA_M = 1000.0
@@ -30,6 +38,18 @@ class ScenarioConfig(StrictModel):
     rover_center_north: float = Field(0.0, ge=-AREA_M, le=AREA_M, description="Centre of the rover's path, north of home, m.")
     rover_center_east: float = Field(0.0, ge=-AREA_M, le=AREA_M, description="Centre of the rover's path, east of home, m.")
     rover_phase_deg: float = Field(0.0, ge=-360.0, le=360.0, description="Where on its path the rover starts, degrees.")
+    rover_max_accel: float | None = Field(
+        None, gt=0.0, le=20.0, description="Acceleration and braking limit, m/s^2; set: the rover starts from rest "
+        "(None: at speed from t = 0, the paper; 'random' then uses 1.5).")
+    rover_speed_min: float = Field(0.0, ge=0.0, le=30.0, description="'random': slowest cruise speed, m/s (0: stop-and-go too).")
+    rover_speed_max: float | None = Field(None, ge=0.0, le=30.0, description="'random': fastest speed, m/s [default: rover_speed].")
+    rover_max_turn_rate: float = Field(30.0, gt=0.0, le=360.0, description="'random': yaw-rate limit, deg/s.")
+    rover_waypoints: str | None = Field(None, description="'waypoints': CSV file t,north,east[,yaw_deg] (tagland.config.waypoints).")
+    # --- deck motion (a boat, a truck bed): a seeded sum of sinusoids around deck_period_s, peaks as set ---
+    deck_heave_m: float = Field(0.0, ge=0.0, le=3.0, description="Peak heave of the deck (up/down), m.")
+    deck_roll_deg: float = Field(0.0, ge=0.0, le=20.0, description="Peak roll of the deck, degrees.")
+    deck_pitch_deg: float = Field(0.0, ge=0.0, le=20.0, description="Peak pitch of the deck, degrees.")
+    deck_period_s: float = Field(6.0, ge=1.0, le=60.0, description="Typical period of the deck's motion, s.")
 
     # --- the vehicle ---
     start_altitude: float = Field(8.0, gt=0.5, le=50.0, description="Take-off / search altitude, m (paper: 8).")
@@ -47,6 +67,10 @@ class ScenarioConfig(StrictModel):
     exposure: float = Field(1.0, gt=0.0, le=4.0, description="Brightness gain (1 = nominal).")
     dropout: float = Field(0.0, ge=0.0, lt=1.0, description="Probability a frame's detections are lost.")
     latency: float = Field(0.0, ge=0.0, le=1.0, description="Detection latency, s (frame to pilot).")
+    latency_jitter: float = Field(0.0, ge=0.0, le=0.5, description="Std of each frame's latency around `latency`, s (frames stay in order).")
+    dropout_burst_s: float = Field(
+        0.0, ge=0.0, le=10.0, description="Mean length of a burst of lost frames, s; `dropout` stays the fraction lost (0: independent).")
+    decoy_tags: int = Field(0, ge=0, le=20, description="tag36h11 tags on the ground near the path: other ids, from 2 on also a board id.")
 
     # --- the pilot ---
     controller: str = Field("tagland", description="Pilot preset name (see tagland.config.pilot.PRESETS).")
@@ -55,3 +79,56 @@ class ScenarioConfig(StrictModel):
     # --- the run ---
     seed: int = Field(0, ge=0, description="Seed of every random thing in the run.")
     max_duration: float = Field(150.0, gt=0.0, le=3600.0, description="Simulated-time limit, s.")
+    faults: list[FaultSpec] = Field(default_factory=list, max_length=50, description="Injected faults (tagland.config.faults).")
+    preset: str | None = Field(None, description="Shipped scenario preset these keys start from (tagland.config.scenario_presets).")
+
+    @model_validator(mode="before")
+    @classmethod
+    def _start_from_preset(cls, data):
+        from tagland.config.scenario_presets import preset_keys
+
+        if isinstance(data, dict) and isinstance(data.get("preset"), str):
+            try:
+                return {**preset_keys(data["preset"]), **data}
+            except ValueError:
+                pass  # the field validator names the unknown preset
+        return data
+
+    @field_validator("preset")
+    @classmethod
+    def _known_preset(cls, v):
+        from tagland.config.scenario_presets import preset_keys
+
+        if v is not None:
+            preset_keys(v)
+        return v
+
+    @field_validator("rover_speed_max")
+    @classmethod
+    def _max_not_below_min(cls, v, info: ValidationInfo):
+        lo = info.data.get("rover_speed_min")
+        if v is not None and lo is not None and v < lo:
+            raise ValueError(f"below rover_speed_min ({lo:g})")
+        return v
+
+    @field_validator("rover_waypoints")
+    @classmethod
+    def _waypoint_file(cls, v, info: ValidationInfo):
+        from tagland.config.waypoints import load_waypoints
+
+        if v is None:
+            if info.data.get("rover_path") == "waypoints":
+                raise ValueError("rover_path 'waypoints' needs rover_waypoints = FILE.csv")
+            return v
+        load_waypoints(v)
+        return v
+
+    @field_validator("faults")
+    @classmethod
+    def _faults_inside_the_flight(cls, v, info: ValidationInfo):
+        limit = info.data.get("max_duration")
+        for i, f in enumerate(v):
+            if limit is not None and f.end_s > limit:
+                raise ValueError(f"fault {i} ({f.kind} at {f.at_s:g} s for {f.duration_s:g} s) ends after the flight "
+                                 f"(max_duration {limit:g} s)")
+        return v

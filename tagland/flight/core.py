@@ -89,9 +89,9 @@ class FlightCore:
             self.record(t, vehicle)
         return result
 
-    def record(self, t: float, vehicle: VehicleState | None, truth=None) -> StepRecord:
-        """One telemetry row: this instant's vehicle (and truth) with the last step's decision."""
-        rec = StepRecord(t, vehicle, self.setpoint, self.pilot.status, self.observation, truth)
+    def record(self, t: float, vehicle: VehicleState | None, truth=None, world=None) -> StepRecord:
+        """One telemetry row: this instant's vehicle (and truth, and the world's effects) with the last step's decision."""
+        rec = StepRecord(t, vehicle, self.setpoint, self.pilot.status, self.observation, truth, world)
         if self.telemetry is not None:
             self.telemetry.record(rec)
         return rec

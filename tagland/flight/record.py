@@ -11,7 +11,10 @@ Which path knows what:
 - `setpoint`: what the pilot sent (`sim`, `fly`) or what the vehicle last received over MAVLink
   (`sim --mavlink`);
 - `status`, `observation`: the pilot's decision and what it saw (`sim`, `fly`; empty in
-  `sim --mavlink`, where the pilot runs in the companion).
+  `sim --mavlink`, where the pilot runs in the companion);
+- `world`: what the simulated world did (`tagland sim`; `tagland.sim.world_effects.WorldRow`): the
+  newest frame the vision link delivered (its true capture time and latency, known only here) and
+  the faults active.
 
 Units: metres, m/s, degrees; positions and velocities world NED, attitude body FRD in world NED.
 """
@@ -42,6 +45,7 @@ class StepRecord:
     status: PilotStatus | None = None
     observation: Observation | None = None
     truth: Any = None
+    world: Any = None  # tagland.sim.world_effects.WorldRow (lockstep simulator only)
 
 
 @dataclass(frozen=True)
@@ -77,6 +81,14 @@ def _status(f: Callable[[PilotStatus], Any]) -> Callable[[StepRecord], Any]:
 
 def _attitude(f: Callable[[AttitudeSetpoint], Any]) -> Callable[[StepRecord], Any]:
     return lambda s: f(s.setpoint) if isinstance(s.setpoint, AttitudeSetpoint) else None
+
+
+def _world(f: Callable[[Any], Any]) -> Callable[[StepRecord], Any]:
+    return lambda s: None if s.world is None else f(s.world)
+
+
+def _frame(f: Callable[[Any], Any]) -> Callable[[StepRecord], Any]:
+    return _world(lambda w: None if w.frame is None else f(w.frame))
 
 
 def _cell(i: int) -> Callable[[StepRecord], Any]:
@@ -116,7 +128,7 @@ COLUMNS: tuple[Column, ...] = (
     Column("rover_n", "m", "board centre north", _truth(lambda tr: _r(tr.rover.north))),
     Column("rover_e", "m", "board centre east", _truth(lambda tr: _r(tr.rover.east))),
     Column("rover_yaw_deg", "deg", "rover heading", _truth(lambda tr: _deg(tr.rover.yaw))),
-    Column("deck_down", "m", "NED down of the deck's top surface", _truth(lambda tr: _r(tr.deck_down))),
+    Column("deck_down", "m", "NED down of the board's top centre (heave included)", _truth(lambda tr: _r(tr.deck_down))),
     Column("height_above_deck", "m", "vehicle height above the deck top", _truth(lambda tr: _r(tr.height_above_deck))),
     Column("offset_x", "m", "vehicle from the board centre, deck frame forward", _offset(0)),
     Column("offset_y", "m", "vehicle from the board centre, deck frame right", _offset(1)),
@@ -156,6 +168,18 @@ COLUMNS: tuple[Column, ...] = (
     Column("detections", "", "board tags in the pilot's frame",
            lambda s: None if s.observation is None else len(s.observation.detections)),
     Column("frame_age_s", "s", "age of the pilot's frame at the step", _frame_age),
+    # the deck's motion (simulator only)
+    Column("deck_heave_m", "m", "deck heave, up, truth", _truth(lambda tr: _r(tr.deck.heave))),
+    Column("deck_roll_deg", "deg", "deck roll (right side down), truth", _truth(lambda tr: _deg(tr.deck.roll))),
+    Column("deck_pitch_deg", "deg", "deck pitch (bow up), truth", _truth(lambda tr: _deg(tr.deck.pitch))),
+    # the vision link and the faults (lockstep simulator only): the newest frame delivered to the pilot
+    Column("frame_k", "", "its index (capture order)", _frame(lambda f: f.k)),
+    Column("frame_capture_t", "s", "its content's true capture time", _frame(lambda f: _r(f.capture_t))),
+    Column("frame_stamp", "s", "its stamp as delivered (the pilot's capture_time)", _frame(lambda f: _r(f.stamp))),
+    Column("frame_latency_s", "s", "stamp - true capture time", _frame(lambda f: _r(f.latency))),
+    Column("frame_lost", "0/1", "its detections were lost (dropout)", _frame(lambda f: int(f.lost))),
+    Column("frames_lost", "", "frames whose detections were lost so far", _world(lambda w: w.frames_lost)),
+    Column("faults", "", "faults active, joined by '+'", _world(lambda w: "+".join(w.faults))),
 )
 HEADER: tuple[str, ...] = tuple(c.name for c in COLUMNS)
 INDEX: dict[str, int] = {name: i for i, name in enumerate(HEADER)}

@@ -85,6 +85,9 @@ class FlightSummary:
     cpu_time_s: float | None = OMIT
     realtime: dict | None = OMIT  # the real-time paths' own facts (None in the lockstep simulator)
     files: list[str] | None = OMIT  # what the output directory holds (when one is written)
+    faults: list[dict] | None = OMIT  # simulator: each scenario fault with fired, fired_s, ended_s
+    vision_link: dict | None = OMIT  # simulator: frames delivered / lost / blacked out / frozen, latency stats
+    decoys: list[dict] | None = OMIT  # simulator: the decoy tags on the ground (id, size_m, north, east)
 
     def to_dict(self) -> dict:
         out = {}

@@ -1,7 +1,9 @@
 """The paper's figures from a flight's telemetry (PNG, matplotlib Agg).
 
-- fig9_plan.png: trajectories of the vehicle and the rover in plan view (east right, north up);
-- fig10_height.png: vehicle height above ground and deck height vs time;
+- fig9_plan.png: trajectories of the vehicle and the rover (its real track, as driven) in plan
+  view (east right, north up), with the decoy tags on the ground;
+- fig10_height.png: vehicle height above ground and deck height (heave included) vs time, fault
+  windows shaded;
 - fig11_attitude.png: roll and pitch vs time, measured and commanded.
 """
 
@@ -25,6 +27,10 @@ def write_figures(telem, out: Path, summary: dict) -> list[Path]:
     ax.plot(col("rover_e"), col("rover_n"), color="tab:orange", label="rover (board centre)")
     ax.plot(col("e"), col("n"), color="tab:blue", label="vehicle")
     ax.plot(col("e")[0], col("n")[0], "o", color="tab:blue", ms=4)
+    decoys = summary.get("decoys") or []
+    if decoys:
+        ax.plot([d["east"] for d in decoys], [d["north"] for d in decoys], "s", color="tab:red", ms=5, mfc="none",
+                label="decoy tags")
     if summary.get("touchdown_time_s") is not None:
         i = min(range(len(t)), key=lambda j: abs(t[j] - summary["touchdown_time_s"]))
         ax.plot(col("e")[i], col("n")[i], "x", color="k", ms=8, label="touchdown")
@@ -40,6 +46,10 @@ def write_figures(telem, out: Path, summary: dict) -> list[Path]:
     ax.plot(t, [-d for d in col("d")], label="vehicle height (m)")
     ax.plot(t, [-d for d in col("deck_down")], "--", label="deck top (m)")
     _mark_first_detection(ax, summary)
+    for f in summary.get("faults") or []:
+        if f.get("fired"):
+            ax.axvspan(f["at_s"], f["ended_s"] if f.get("ended_s") is not None else t[-1], color="tab:red", alpha=0.12)
+            ax.text(f["at_s"], ax.get_ylim()[1], f["kind"], fontsize=6, rotation=90, va="top")
     ax.set_xlabel("time (s)")
     ax.set_ylabel("height above ground (m)")
     ax.grid(True, alpha=0.3)

@@ -100,6 +100,7 @@ class FlightController(Px4ModesMixin):
         self._est_sigma = np.array([self.c.position_error_std_m] * 3 + [self.c.velocity_error_std_m_s] * 3)
         self._est_err = self._est_sigma * rng.normal(size=6)
         self._est_err_t = 0.0
+        self.position_glitch_ned = np.zeros(3)  # a gps_glitch fault (tagland.sim.faults) shifts the estimate
         self.home = np.zeros(3)
         self.now = 0.0
         self.armed = False
@@ -214,7 +215,7 @@ class FlightController(Px4ModesMixin):
             self._est_err = phi * self._est_err + math.sqrt(1 - phi * phi) * self._est_sigma * self._est_rng.normal(size=6)
             self._est_err_t = t
         e = self._est_err
-        est = Kinematics(kin.pos + e[:3], kin.vel + e[3:], kin.R @ self.R_bias, kin.omega)
+        est = Kinematics(kin.pos + e[:3] + self.position_glitch_ned, kin.vel + e[3:], kin.R @ self.R_bias, kin.omega)
         self._est = est
         if not self.armed:
             self._collective = 0.0

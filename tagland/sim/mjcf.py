@@ -7,8 +7,11 @@ the vehicle body frame is the SDF's FLU. `tagland.sim.world` converts both to NE
   colliding geoms are the two landing skids and the two leg struts (capsules standing in for the
   SDF's cylinders) and the body box. Rotor forces are applied by the world every step (xfrc_applied), not by actuators.
 - `rover_x` / `rover_y` / `rover_yaw`: the rover as a chain of slide x, slide y and hinge z
-  joints; the world sets their velocities every step so that the deck follows the path and
-  really carries whatever rests on it (a mocap body would not).
+  joints, then the deck on slide z (heave, up) and hinges y (pitch) and x (roll) about the centre
+  of the board's top (MuJoCo FLU: +y hinge = NED pitch down, so the world negates it); the world
+  sets all six joint velocities every step so that the deck follows the path and the deck motion
+  and really carries whatever rests on it (a mocap body would not). The deck body is
+  gravity-compensated, so heave does not sag.
 - `board`: the 3 m x 1 m landing board on top of the deck, its top surface at `deck_top_m`.
 
 Collision filtering: vehicle geoms (contype 2, conaffinity 1) collide with the ground and the
@@ -73,11 +76,17 @@ def build_mjcf(p: HexacopterParams, board_size=(3.0, 1.0), timestep: float = 0.0
         <inertial pos="0 0 0" mass="1" diaginertia="1 1 1"/>
         <body name="rover">
           <joint name="rover_yaw" type="hinge" axis="0 0 1" damping="0"/>
-          <inertial pos="0 0 {rh / 2}" mass="{ROVER_MASS}" diaginertia="3 5 6"/>
-          <geom name="rover_body" type="box" size="{rl / 2} {rw / 2} {rh / 2}" pos="0 0 {rh / 2}"
-                contype="1" conaffinity="2" rgba=".8 .7 .1 1"/>
-          <geom name="board" type="box" size="{bl / 2} {bw / 2} {BOARD_THICKNESS / 2}"
-                pos="0 0 {rh + BOARD_THICKNESS / 2}" contype="1" conaffinity="2" rgba=".9 .9 .9 1"/>
+          <inertial pos="0 0 0" mass="1" diaginertia="1 1 1"/>
+          <body name="deck" gravcomp="1">
+            <joint name="deck_heave" type="slide" axis="0 0 1" damping="0"/>
+            <joint name="deck_pitch" type="hinge" axis="0 1 0" pos="0 0 {DECK_TOP_M}" damping="0"/>
+            <joint name="deck_roll" type="hinge" axis="1 0 0" pos="0 0 {DECK_TOP_M}" damping="0"/>
+            <inertial pos="0 0 {rh / 2}" mass="{ROVER_MASS}" diaginertia="3 5 6"/>
+            <geom name="rover_body" type="box" size="{rl / 2} {rw / 2} {rh / 2}" pos="0 0 {rh / 2}"
+                  contype="1" conaffinity="2" rgba=".8 .7 .1 1"/>
+            <geom name="board" type="box" size="{bl / 2} {bw / 2} {BOARD_THICKNESS / 2}"
+                  pos="0 0 {rh + BOARD_THICKNESS / 2}" contype="1" conaffinity="2" rgba=".9 .9 .9 1"/>
+          </body>
         </body>
       </body>
     </body>

@@ -7,7 +7,9 @@ Deck frame as `tagland.vision.board`: x forward (the deck's yaw), y right, z dow
 
 Each frame is two inverse warps (`cv2.warpPerspective` with WARP_INVERSE_MAP): a tileable ground
 texture over the whole frame (BORDER_WRAP, so the ground is endless), then the board texture into
-the board's bounding box only (BORDER_TRANSPARENT). Both textures are precomputed as mip levels
+the board's bounding box only (BORDER_TRANSPARENT). The board's plane may be tilted (deck roll and
+pitch); decoy tags (`GroundTag`, grey cards lying on the ground) are drawn the same way, before
+the board, which hides them where it covers them. Both textures are precomputed as mip levels
 (factor 2, INTER_AREA) and the level is picked from the image's pixels per metre at the plane, so
 the board neither aliases at 8 m nor blurs at 0.3 m (board level: 2 texels per pixel). A camera
 with lens distortion gets the pinhole image remapped through its distortion (one cv2.remap).
@@ -16,13 +18,14 @@ with lens distortion gets the pinhole image remapped through its distortion (one
 from __future__ import annotations
 
 import os
+from dataclasses import dataclass
 import tempfile
 from pathlib import Path
 
 import numpy as np
 
-from tagland.frames import nadir_camera_rotation, yaw_matrix
-from tagland.vision.board import Board
+from tagland.frames import euler_to_R, nadir_camera_rotation, yaw_matrix
+from tagland.vision.board import Board, BoardTag
 from tagland.vision.camera import CameraModel
 from tagland.vision.tag_images import board_texture
 
@@ -36,6 +39,20 @@ BOARD_MIN_LEVEL_PX_PER_M = 10.0
 # pixel) blurs the tag by the level's box filter plus the bilinear warp (~1.5 px): the 0.5 m tag
 # was then found in 40 % of frames at 10 m (10 px) instead of 92 % (measured, 40 random frames).
 BOARD_SUPERSAMPLE = 2.0
+
+
+DECOY_CARD = 1.5  # a decoy card's side / its tag's black edge (the white quiet zone is 1.25)
+
+
+@dataclass(frozen=True)
+class GroundTag:
+    """A tag36h11 tag printed on a grey card lying on the ground (world NED, yaw from north)."""
+
+    tag_id: int
+    size_m: float
+    north: float
+    east: float
+    yaw: float = 0.0
 
 
 def ground_texture(seed: int, size: int = GROUND_TILE_PX, px_per_m: float = GROUND_PX_PER_M) -> np.ndarray:
@@ -136,6 +153,7 @@ class PlanarRenderer:
         self._ground = [(ppm, np.tile(t, (3, 3))) for ppm, t in _mips(g, GROUND_PX_PER_M, GROUND_PX_PER_M, 1.0)]
         top = board_texture(board, BOARD_TOP_PX_PER_M)
         self._board = _mips(top, BOARD_TOP_PX_PER_M, BOARD_MAX_LEVEL_PX_PER_M, BOARD_MIN_LEVEL_PX_PER_M)
+        self._cards: dict[tuple[int, float], tuple[Board, list]] = {}  # decoy card textures
         W, H = self._pin.width, self._pin.height
         self._img_corners = np.array([[-0.5, -0.5, 1], [W - 0.5, -0.5, 1], [W - 0.5, H - 0.5, 1], [-0.5, H - 0.5, 1]]).T
 
@@ -148,8 +166,9 @@ class PlanarRenderer:
         return np.array([[-delta[2], 0.0, delta[0]], [0.0, -delta[2], delta[1]], [0.0, 0.0, 1.0]])
 
     def render(self, cam_position_ned, R_world_from_camera, deck_pose, *, rng=None, noise_std: float = 0.0,
-               blur_px: float = 0.0, exposure: float = 1.0) -> np.ndarray:
-        """Grey uint8 (H, W) frame. deck_pose = (north, east, down_of_deck_top, yaw_rad)."""
+               blur_px: float = 0.0, exposure: float = 1.0, decoys: tuple[GroundTag, ...] = ()) -> np.ndarray:
+        """Grey uint8 (H, W) frame. deck_pose = (north, east, down of the board's top centre, yaw[, roll,
+        pitch]), rad, the deck's ZYX angles in world NED."""
         import cv2
 
         W, H = self._pin.width, self._pin.height
@@ -171,7 +190,10 @@ class PlanarRenderer:
             Hg = S @ self._plane_map(delta) @ RK
             img = cv2.warpPerspective(tex, Hg, (W, H), flags=flags, borderMode=cv2.BORDER_WRAP)
             sky = None if np.all(dz_corners > 1e-9) else self._sky_mask(RK)
-        self._draw_board(img, C, R, RK, deck_pose, flags)
+        for tag in decoys:
+            card, levels = self._card(tag)
+            self._draw_plane(img, C, R, RK, (tag.north, tag.east, 0.0, tag.yaw), flags, card, levels)
+        self._draw_plane(img, C, R, RK, deck_pose, flags, self.board, self._board)
         if sky is not None:
             img[sky] = SKY_GREY
         if self._maps is not None:
@@ -179,15 +201,25 @@ class PlanarRenderer:
                             borderValue=SKY_GREY)
         return _imperfections(img, rng, noise_std, blur_px, exposure)
 
-    def _draw_board(self, img, C, R, RK, deck_pose, flags) -> None:
+    def _card(self, tag: GroundTag) -> tuple[Board, list]:
+        key = (tag.tag_id, tag.size_m)
+        if key not in self._cards:
+            side = DECOY_CARD * tag.size_m
+            card = Board(self.board.family, (BoardTag(tag.tag_id, tag.size_m, (0.0, 0.0)),), side, side)
+            ppm = min(BOARD_TOP_PX_PER_M, 2048 / side)
+            self._cards[key] = (card, _mips(board_texture(card, ppm), ppm, BOARD_MAX_LEVEL_PX_PER_M, BOARD_MIN_LEVEL_PX_PER_M))
+        return self._cards[key]
+
+    def _draw_plane(self, img, C, R, RK, pose, flags, board: Board, levels) -> None:
+        """Warp a board-like plane (its texture mip `levels`) at pose (n, e, d, yaw[, roll, pitch])."""
         import cv2
 
-        n, e, d, yaw = (float(v) for v in deck_pose)
-        delta = C - np.array([n, e, d])
+        n, e, d, yaw, *tilt = (float(v) for v in pose)
+        Rz = yaw_matrix(yaw) if not any(tilt) else euler_to_R(tilt[0], tilt[1], yaw)  # world NED <- plane
+        delta = Rz.T @ (C - np.array([n, e, d]))  # the camera in the plane's frame (z down)
         if delta[2] >= -1e-6:
-            return  # camera at or below the deck top: it cannot see the board's face
-        Rz = yaw_matrix(yaw)
-        corners_cam = (R.T @ (Rz @ self.board.outline_board().T + np.array([[n], [e], [d]]) - C[:, None])).T
+            return  # camera at or below the plane: it cannot see its face
+        corners_cam = (R.T @ (Rz @ board.outline_board().T + np.array([[n], [e], [d]]) - C[:, None])).T
         W, H = self._pin.width, self._pin.height
         if np.all(corners_cam[:, 2] > 1e-3):
             px = self._pin.K @ corners_cam.T
@@ -201,11 +233,11 @@ class PlanarRenderer:
         else:
             x0, y0, x1, y1 = 0, 0, W, H
             zmin = 0.05
-        ppm, tex = _pick(self._board, BOARD_SUPERSAMPLE * self._pin.fx / max(zmin, 1e-3))
-        b = self.board
+        ppm, tex = _pick(levels, BOARD_SUPERSAMPLE * self._pin.fx / max(zmin, 1e-3))
+        b = board
         T = np.array([[0.0, ppm, b.width_m / 2 * ppm - 0.5], [-ppm, 0.0, b.length_m / 2 * ppm - 0.5], [0, 0, 1.0]])
         shift = np.array([[1.0, 0.0, x0], [0.0, 1.0, y0], [0.0, 0.0, 1.0]])
-        Hb = T @ Rz.T @ self._plane_map(delta) @ RK @ shift  # roi pixel -> board texture pixel
+        Hb = T @ self._plane_map(delta) @ Rz.T @ RK @ shift  # roi pixel -> plane texture pixel
         roi = np.ascontiguousarray(img[y0:y1, x0:x1])
         cv2.warpPerspective(tex, Hb, (x1 - x0, y1 - y0), dst=roi, flags=flags, borderMode=cv2.BORDER_TRANSPARENT)
         img[y0:y1, x0:x1] = roi

@@ -1,6 +1,6 @@
 """The rover's path: where its deck is (world NED) at time t, and how fast it moves.
 
-Paths, all at constant ground speed `speed` (m/s), heading along the direction of travel:
+Paths, at ground speed `speed` (m/s), heading along the direction of travel:
 
 - `circle`: radius R about the centre, driven clockwise seen from above (north -> east), the
   paper's scenario (R = 5 m at 1 m/s). The phase is the angle of the start point, degrees from
@@ -13,6 +13,9 @@ Paths, all at constant ground speed `speed` (m/s), heading along the direction o
   crosses the centre after half a lobe.
 
 The deck's yaw rate steps where the figure-8 changes lobes; the deck's joints follow it exactly.
+With `max_accel` (m/s^2) the rover starts from rest and speeds up at that rate along the same path
+(None: at speed from t = 0, the paper). `random` manoeuvres are in `tagland.sim.rover_random`,
+recorded `waypoints` tracks in `tagland.sim.rover_track`.
 """
 
 from __future__ import annotations
@@ -39,8 +42,21 @@ class RoverPath:
     center_north: float = 0.0
     center_east: float = 0.0
     phase_deg: float = 0.0
+    max_accel: float | None = None
 
     def state(self, t: float) -> RoverState:
+        """Where the deck is at t: the constant-speed path, re-timed by the speed-up from rest."""
+        if self.max_accel is None or self.speed <= 0.0:
+            return self._at_speed(t)
+        v, a = self.speed, self.max_accel
+        t_ramp = v / a
+        if t >= t_ramp:
+            return self._at_speed(t - 0.5 * t_ramp)  # the ramp covers the distance of t_ramp / 2 at speed
+        s = self._at_speed(0.5 * a * t * t / v)
+        k = a * t / v  # speed now / cruise speed
+        return RoverState(s.north, s.east, s.yaw, k * s.v_north, k * s.v_east, k * s.yaw_rate)
+
+    def _at_speed(self, t: float) -> RoverState:
         v, R = self.speed, self.radius
         ph = math.radians(self.phase_deg)
         if self.kind == "circle":
@@ -76,5 +92,16 @@ class RoverPath:
         return RoverState(n, e, yaw, vn, ve, w)
 
 
-def path_from_scenario(sc) -> RoverPath:
-    return RoverPath(sc.rover_path, sc.rover_speed, sc.rover_radius, sc.rover_center_north, sc.rover_center_east, sc.rover_phase_deg)
+def path_from_scenario(sc):
+    """The scenario's rover path: anything with `state(t) -> RoverState`."""
+    if sc.rover_path == "random":
+        from tagland.sim.rover_random import random_track
+
+        return random_track(sc)
+    if sc.rover_path == "waypoints":
+        from tagland.config.waypoints import load_waypoints
+        from tagland.sim.rover_track import waypoint_track
+
+        return waypoint_track(load_waypoints(sc.rover_waypoints))
+    return RoverPath(sc.rover_path, sc.rover_speed, sc.rover_radius, sc.rover_center_north, sc.rover_center_east,
+                     sc.rover_phase_deg, sc.rover_max_accel)

@@ -5,14 +5,19 @@
 Built on `tagland.sim.world.SimWorld` (the same simulator `tagland sim --mavlink` serves):
 - physics at `PHYSICS_HZ` (500 Hz): rover, autopilot cascade, motors, rigid body, contacts;
 - camera frames at 30 Hz: the gimbal camera's pose is captured at each frame time;
-- the pilot at 10 Hz (every 0.1 s, the paper's loop): it processes the latest frame captured at
-  least `scenario.latency` s before (rendered, detected by the tracking detector, turned into an
-  Observation), steps the real Pilot, and the setpoint goes to the autopilot with `apply_setpoint`.
-  Frames between pilot steps are rendered only for the video; a separate overlay detector
-  annotates them, so the flight is identical with and without video.
-- `scenario.dropout`: the probability that a pilot frame's detections are lost.
+- the pilot at 10 Hz (every 0.1 s, the paper's loop): it processes the newest frame the vision
+  link has delivered (rendered, detected by the tracking detector, turned into an Observation;
+  the same frame again gives the same detections), steps the real Pilot, and the setpoint goes
+  to the autopilot with `apply_setpoint`. Frames between pilot steps are rendered only for the
+  video; a separate overlay detector annotates them, so the flight is identical with and without video.
+- the world's effects (`tagland.sim.world_effects`): each frame arrives after `latency` +
+  `latency_jitter` (in order) and `Observation.capture_time` is that arrival stamp, as a camera
+  driver gives it (the true capture time and the latency go to telemetry only); `dropout` /
+  `dropout_burst_s` lose a frame's detections; faults freeze or black out the camera, cut the
+  setpoints' link (the autopilot's offboard-loss failsafe acts), shift the autopilot's position
+  estimate, or stall the pilot (the last setpoint keeps being sent, as MAVSDK does).
 As in the paper's Figure 8, detection starts once the climb is over (the pilot has left take-off);
-`first_detection_s` is the capture time of the first frame with the board, `time_to_land_s`
+`first_detection_s` is the stamp of the first frame with the board, `time_to_land_s`
 runs from there to touchdown.
 Randomness (image noise, dropouts, gusts, estimator bias, which of 16 ground textures) comes
 from the seed.
@@ -39,6 +44,7 @@ from tagland.output_dir import check_out_dir, discard, make_staging_dir, publish
 from tagland.sim.gimbal_camera import FRAME_RATE_HZ
 from tagland.sim.outcome import Judge
 from tagland.sim.world import SimWorld
+from tagland.sim.world_effects import WorldEffects
 from tagland.types import PilotState
 
 PHYSICS_HZ = 500.0
@@ -63,21 +69,18 @@ class _Frames:
         self.next_index = 0
         self.poses: dict[int, tuple] = {}
         self.images: dict[int, np.ndarray] = {}
+        self.in_use: int | None = None  # the frame the pilot sees (kept however old: a frozen camera repeats it)
 
     def capture_due(self, t: float) -> int | None:
         if t + 1e-9 >= self.next_index * self.period:
             k = self.next_index
             self.poses[k] = (t, *self.world.camera_pose(), self.world.deck_pose())
             self.next_index += 1
-            for old in [i for i in self.poses if i < k - self.keep]:
+            for old in [i for i in self.poses if i < k - self.keep and i != self.in_use]:
                 self.poses.pop(old, None)
                 self.images.pop(old, None)
             return k
         return None
-
-    def latest_before(self, t: float) -> int | None:
-        ks = [k for k, p in self.poses.items() if p[0] <= t + 1e-9]
-        return max(ks) if ks else None
 
     def image(self, k: int) -> np.ndarray:
         if k not in self.images:
@@ -128,7 +131,8 @@ def _fly(sc, pcfg, Pilot, apply_setpoint, build_observation, video_dir: Path | N
     frames = _Frames(world, sc.seed)
     telem = Telemetry()
     judge = Judge()
-    drop_rng = np.random.default_rng([sc.seed, 2])
+    effects = WorldEffects(sc, 1.0 / FRAME_RATE_HZ)
+    used = {"k": None, "dets": []}  # the newest delivered frame already detected, and its detections
     writer = overlay = None
     if video_dir is not None:
         from tagland.sim.video import VideoWriter
@@ -147,24 +151,35 @@ def _fly(sc, pcfg, Pilot, apply_setpoint, build_observation, video_dir: Path | N
     not_yet = (PilotState.INIT, PilotState.TAKEOFF)  # Figure 8: detect once at altitude
 
     def observe(vehicle, history):
-        kf = frames.latest_before(world.time - sc.latency)
+        lf = effects.latest
         dets, cap = [], None
-        if kf is not None and core.status.state not in not_yet:
-            cap = frames.poses[kf][0]
-            dets = detect(frames.image(kf), cap)
-            if sc.dropout > 0.0 and drop_rng.random() < sc.dropout:
-                dets = []
-            pilot_dets[kf] = dets
+        if lf is not None and core.status.state not in not_yet:
+            cap = lf.stamp  # the driver's stamp, not the true capture time
+            if lf.k != used["k"]:
+                frames.in_use = lf.content
+                used["k"], used["dets"] = lf.k, [] if lf.lost else detect(frames.image(lf.content), cap)
+                pilot_dets[lf.k] = used["dets"]
+            dets = used["dets"]
         return build_observation(dets, vehicle, cap, camera, board, vehicle_history=history)
+
+    def apply(sp):
+        if effects.setpoints_reach_autopilot:  # a link_loss: nothing reaches the autopilot
+            apply_setpoint(fc, sp, world.time)
 
     verdict = None
     for n in range(n_max + 1):
         t = world.time
         k = frames.capture_due(t)
+        if k is not None:
+            effects.on_capture(k, t)
+        effects.step(t, fc)
         if n % history_every == 0:
             core.remember(fc.state())
         if n % pilot_every == 0:
-            core.step(t, fc.state(), observe, lambda sp: apply_setpoint(fc, sp, t))
+            if effects.pilot_runs:
+                core.step(t, fc.state(), observe, apply)
+            elif core.setpoint is not None:
+                apply(core.setpoint)  # a stalled pilot: the last setpoint keeps being sent (MAVSDK does)
         status = core.status
         if writer is not None and k is not None:
             dets = pilot_dets.get(k)
@@ -172,10 +187,10 @@ def _fly(sc, pcfg, Pilot, apply_setpoint, build_observation, video_dir: Path | N
         if n % telem_every == 0 or world.in_contact or n % JUDGE_EVERY == 0:
             tr = world.truth()  # judged every contact step (touchdown is exact) and at 100 Hz
             if n % telem_every == 0:
-                core.record(tr.t, fc.state(), tr)
+                core.record(tr.t, fc.state(), tr, effects.row())
             verdict = judge.update(tr, fc.armed, status.state, core.first_detection_s is not None)
             if verdict is not None:
-                core.record(tr.t, fc.state(), tr)
+                core.record(tr.t, fc.state(), tr, effects.row())
                 break
         if progress is not None and n % prog_every == 0:
             progress(min(1.0, t / sc.max_duration))
@@ -187,11 +202,11 @@ def _fly(sc, pcfg, Pilot, apply_setpoint, build_observation, video_dir: Path | N
         writer.close()
     if progress is not None:
         progress(1.0)
-    summary = _summary(sc, pcfg, world, judge, core.first_detection_s, pilot, fc)
+    summary = _summary(sc, pcfg, world, judge, core.first_detection_s, pilot, fc, effects)
     return summary, telem
 
 
-def _summary(sc, pcfg, world, judge, first_detection, pilot, fc) -> dict:
+def _summary(sc, pcfg, world, judge, first_detection, pilot, fc, effects) -> dict:
     td_t = judge.touchdown["t"] if judge.touchdown else None
     return FlightSummary(
         **judge.summary_fields(world.time),
@@ -209,6 +224,9 @@ def _summary(sc, pcfg, world, judge, first_detection, pilot, fc) -> dict:
         pilot_hz=1.0 / PILOT_PERIOD_S,
         version=__version__,
         realtime=None,  # the lockstep simulator has no real-time loop
+        **effects.summary(),
+        decoys=[{"id": d.tag_id, "size_m": d.size_m, "north": round(d.north, 3), "east": round(d.east, 3)}
+                for d in world.decoys],
     ).to_dict()
 
 

@@ -36,6 +36,7 @@ from tagland.sim.flight_controller import RATE_HZ, FlightController, Kinematics
 from tagland.sim.px4_params import FlightControllerParams
 from tagland.sim.gimbal_camera import camera_pose
 from tagland.sim.hexacopter import DEFAULT_PARAMS, HexacopterParams
+from tagland.sim.deck_motion import DeckAttitude, deck_motion_from_scenario
 from tagland.sim.mjcf import DECK_TOP_M, build_mjcf
 from tagland.sim.rover import RoverState, path_from_scenario
 from tagland.sim.wind import Wind
@@ -68,12 +69,13 @@ class Truth:
     euler: tuple[float, float, float]  # roll, pitch, yaw, rad
     omega_frd: np.ndarray
     rover: RoverState
-    deck_down: float  # NED down of the deck's top surface (negative: above ground)
+    deck_down: float  # NED down of the board's top centre (negative: above ground; heave included)
     gear_on_deck: bool
     gear_on_ground: bool
     body_contact: bool  # the body box (not the gear) touches something
     motor_w: np.ndarray  # rotor speeds, rad/s
     wind_ned: np.ndarray
+    deck: DeckAttitude  # heave (up), roll and pitch of the deck on the rover
 
     @property
     def tilt_deg(self) -> float:
@@ -100,13 +102,15 @@ class SimWorld:
         self._vb = m.body("vehicle").id
         self._vq = m.joint("vehicle").qposadr[0]
         self._vv = m.joint("vehicle").dofadr[0]
-        self._rq = [m.joint(n).qposadr[0] for n in ("rover_x", "rover_y", "rover_yaw")]
-        self._rv = [m.joint(n).dofadr[0] for n in ("rover_x", "rover_y", "rover_yaw")]
+        rover_joints = ("rover_x", "rover_y", "rover_yaw", "deck_heave", "deck_pitch", "deck_roll")
+        self._rq = [m.joint(n).qposadr[0] for n in rover_joints]
+        self._rv = [m.joint(n).dofadr[0] for n in rover_joints]
         self._gear = {m.geom(n).id for n in ("skid_left", "skid_right", "strut_left", "strut_right")}
         self._box = m.geom("body_box").id
         self._deck = {m.geom("board").id, m.geom("rover_body").id}
         self._ground = m.geom("ground").id
         self.path = path_from_scenario(scenario)
+        self.deck_motion = deck_motion_from_scenario(scenario)
         r0 = self.path.state(0.0)
         if math.hypot(r0.north - scenario.start_north, r0.east - scenario.start_east) < MIN_START_CLEARANCE_M:
             raise UserError(
@@ -134,6 +138,7 @@ class SimWorld:
         self.data.qpos[self._vq] = scenario.start_north
         self.data.qpos[self._vq + 1] = -scenario.start_east
         self._rover, self._rover_t = self.path.state(0.0), 0.0
+        self._deck_att, self._deck_t = None, None
         self._set_rover(self._rover, snap=True)
         mujoco.mj_forward(self.model, self.data)  # body poses read zero until this has run
         # views into MjData (its buffers never move): the step reads and writes them without indexing
@@ -142,6 +147,7 @@ class SimWorld:
         self._qp_view = self.data.qpos[self._vq : self._vq + 3]
         self._xfrc_view = self.data.xfrc_applied[self._vb]
         self._renderer = None
+        self.decoys: tuple = ()  # decoy tags on the ground (tagland.sim.decoys), placed with the renderer
         self._contacts = (False, False, False)
         self._update_contacts()
         self.autopilot.update(0.0, self._kinematics())
@@ -242,9 +248,11 @@ class SimWorld:
 
     def _set_rover(self, s: RoverState, snap: bool = False) -> None:
         d = self.data
-        target = (s.north, -s.east, -s.yaw)
-        rate = (s.v_north, -s.v_east, -s.yaw_rate)
-        for i in range(3):
+        k = self._deck_now()
+        # MuJoCo NWU / FLU: east and yaw flip; heave is up; a +y hinge pitches the bow down
+        target = (s.north, -s.east, -s.yaw, k.heave, -k.pitch, k.roll)
+        rate = (s.v_north, -s.v_east, -s.yaw_rate, k.heave_rate, -k.pitch_rate, k.roll_rate)
+        for i in range(6):
             q = d.qpos[self._rq[i]]
             err = target[i] - q
             if i == 2:
@@ -279,10 +287,15 @@ class SimWorld:
         k = self._kinematics()
         return Truth(
             t=self.time, pos_ned=k.pos, vel_ned=k.vel, R_ned_frd=k.R, euler=R_to_euler(k.R), omega_frd=k.omega,
-            rover=self._rover_now(), deck_down=-DECK_TOP_M,
+            rover=self._rover_now(), deck_down=-DECK_TOP_M - self._deck_now().heave,
             gear_on_deck=self._contacts[0], gear_on_ground=self._contacts[1], body_contact=self._contacts[2],
-            motor_w=np.array(self.motor_w), wind_ned=self._wind_ned.copy(),
+            motor_w=np.array(self.motor_w), wind_ned=self._wind_ned.copy(), deck=self._deck_now(),
         )
+
+    def _deck_now(self) -> DeckAttitude:
+        if self._deck_t != self.time:
+            self._deck_att, self._deck_t = self.deck_motion.at(self.time), self.time
+        return self._deck_att
 
     def _rover_now(self) -> RoverState:
         if self._rover_t != self.time:
@@ -298,17 +311,21 @@ class SimWorld:
         k = self._kinematics()
         return camera_pose(k.pos, k.R, self._cam_offset_frd)
 
-    def deck_pose(self) -> tuple[float, float, float, float]:
-        s = self._rover_now()
-        return (s.north, s.east, -DECK_TOP_M, s.yaw)
+    def deck_pose(self) -> tuple[float, float, float, float, float, float]:
+        """(north, east, down of the board's top centre, yaw, roll, pitch) in world NED, rad."""
+        s, k = self._rover_now(), self._deck_now()
+        return (s.north, s.east, -DECK_TOP_M - k.heave, s.yaw, k.roll, k.pitch)
 
     def render_camera(self, rng: np.random.Generator | None = None) -> np.ndarray:
         return self.render_at(*self.camera_pose(), self.deck_pose(), rng=rng)
 
     def render_at(self, cam_pos, R_wc, deck_pose, rng=None) -> np.ndarray:
         if self._renderer is None:
+            from tagland.sim.decoys import place_decoys
+
             self._renderer = _renderer(self.scenario.seed % GROUND_PATTERNS)
             self.camera, self.board = self._renderer.camera, self._renderer.board
+            self.decoys = place_decoys(self.scenario, self.path, self.board)
         sc = self.scenario
         return self._renderer.render(cam_pos, R_wc, deck_pose=deck_pose, rng=rng, noise_std=sc.image_noise,
-                                     blur_px=sc.image_blur, exposure=sc.exposure)
+                                     blur_px=sc.image_blur, exposure=sc.exposure, decoys=self.decoys)

@@ -100,3 +100,17 @@ def test_flags_override_the_scenario_file(tmp_path):
     f.write_text('rover_speed = 2.0\nrover_path = "line"\ngust = 1.5\n')
     sc = load_scenario(f, {"rover_speed": "0.5", "seed": "7", "wind": None})
     assert (sc.rover_speed, sc.rover_path, sc.gust, sc.seed, sc.wind) == (0.5, "line", 1.5, 7, 0.0)
+
+
+def test_bad_world_input_presets_faults_waypoints(tmp_path, capsys):
+    out = tmp_path / "out"
+    _one_line_exit_2(capsys, ["sim", "--scenario", "boat", "--out", str(out)], "boat", "preset")
+    f = tmp_path / "f.toml"
+    f.write_text('faults = [{kind = "camera_freeze", at_s = 50, duration_s = 5}]\nmax_duration = 40\n')
+    _one_line_exit_2(capsys, ["sim", "--scenario", str(f), "--out", str(out)], "f.toml", "ends after the flight")
+    f.write_text('rover_path = "waypoints"\nrover_waypoints = "nope.csv"\n')
+    _one_line_exit_2(capsys, ["sim", "--scenario", str(f), "--out", str(out)], "nope.csv", "no such file")
+    _one_line_exit_2(capsys, ["sim", "--scenario", "faults", "--max-duration", "20", "--out", str(out)], "ends after the flight")
+    _one_line_exit_2(capsys, ["batch", "--scenario", "boat", "--trials", "1", "--out", str(out)], "boat")
+    _one_line_exit_2(capsys, ["batch", "--compare", "preset=ship,boat", "--trials", "1", "--out", str(out)], "boat")
+    assert not out.exists()

@@ -1,0 +1,65 @@
+"""A recorded rover track: `rover_waypoints = "FILE.csv"` with columns `t,north,east` (optionally `yaw_deg`).
+
+t in seconds since the flight began, strictly increasing, at least two rows; north/east in metres
+(world NED, from home); yaw_deg the deck's heading (degrees from north). A relative path is
+relative to the working directory. Problems raise ValueError with one line naming the file.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+MAX_ROWS = 1_000_000
+
+
+@dataclass(frozen=True)
+class Waypoints:
+    t: tuple[float, ...]
+    north: tuple[float, ...]
+    east: tuple[float, ...]
+    yaw_deg: tuple[float, ...] | None
+
+
+def load_waypoints(path: str | Path) -> Waypoints:
+    p = Path(path)
+    try:
+        with open(p, newline="", encoding="utf-8") as f:
+            rows = list(csv.reader(f))
+    except FileNotFoundError:
+        raise ValueError(f"{p}: no such file") from None
+    except IsADirectoryError:
+        raise ValueError(f"{p}: is a directory, not a CSV file") from None
+    except (OSError, UnicodeDecodeError, csv.Error) as exc:
+        raise ValueError(f"{p}: cannot read ({exc.__class__.__name__})") from None
+    rows = [r for r in rows if any(c.strip() for c in r)]
+    if not rows:
+        raise ValueError(f"{p}: empty (needs a header t,north,east and at least two rows)")
+    head = [c.strip() for c in rows[0]]
+    missing = [c for c in ("t", "north", "east") if c not in head]
+    if missing:
+        raise ValueError(f"{p}: the header needs columns t,north,east (optionally yaw_deg); missing {','.join(missing)}")
+    body = rows[1:]
+    if len(body) < 2:
+        raise ValueError(f"{p}: {len(body)} row(s); a track needs at least two")
+    if len(body) > MAX_ROWS:
+        raise ValueError(f"{p}: more than {MAX_ROWS} rows")
+    cols = {name: head.index(name) for name in ("t", "north", "east", "yaw_deg") if name in head}
+    out: dict[str, list[float]] = {name: [] for name in cols}
+    for line, r in enumerate(body, start=2):
+        for name, i in cols.items():
+            try:
+                v = float(r[i])
+            except (IndexError, ValueError):
+                raise ValueError(f"{p}: line {line}: '{name}' is not a number") from None
+            if not math.isfinite(v):
+                raise ValueError(f"{p}: line {line}: '{name}' is not finite")
+            out[name].append(v)
+    t = out["t"]
+    for line, (a, b) in enumerate(zip(t, t[1:]), start=3):
+        if b <= a:
+            raise ValueError(f"{p}: line {line}: t is not sorted (t must strictly increase: {a:g} then {b:g})")
+    return Waypoints(tuple(t), tuple(out["north"]), tuple(out["east"]),
+                     tuple(out["yaw_deg"]) if "yaw_deg" in out else None)
