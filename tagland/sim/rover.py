@@ -60,7 +60,7 @@ class RoverPath:
         v, R = self.speed, self.radius
         ph = math.radians(self.phase_deg)
         if self.kind == "circle":
-            return self._arc(t, R, v, ph, +1, self.center_north, self.center_east)
+            return self._arc(v * t, R, v, ph, +1, self.center_north, self.center_east)
         if self.kind == "line":
             s = -R + v * t
             cn, ce = math.cos(ph), math.sin(ph)
@@ -78,14 +78,14 @@ class RoverPath:
             ce = self.center_east + side * R * math.sin(right)
             # start angle of the centre -> rover vector, about the lobe centre
             a0 = math.atan2(self.center_east - ce, self.center_north - cn)
-            return self._arc(s_l / v if v > 0 else 0.0, R, v, a0, side, cn, ce)
+            return self._arc(s_l, R, v, a0, side, cn, ce)
         raise ValueError(f"unknown rover path {self.kind!r}")
 
     @staticmethod
-    def _arc(t: float, R: float, v: float, a0: float, turn: int, cn: float, ce: float) -> RoverState:
-        """On a circle about (cn, ce), starting at angle a0 (from north), turn +1 clockwise seen from above."""
+    def _arc(s: float, R: float, v: float, a0: float, turn: int, cn: float, ce: float) -> RoverState:
+        """s metres along a circle about (cn, ce) from angle a0 (from north), turn +1 clockwise seen from above."""
         w = turn * v / R
-        a = a0 + w * t
+        a = a0 + turn * s / R
         n, e = cn + R * math.cos(a), ce + R * math.sin(a)
         vn, ve = -R * w * math.sin(a), R * w * math.cos(a)
         yaw = math.atan2(ve, vn) if v > 0 else a + turn * math.pi / 2.0
