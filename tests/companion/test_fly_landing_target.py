@@ -23,7 +23,7 @@ def board_frame():
 
     world = SimWorld(ScenarioConfig())
     pos, R = world.camera_pose()
-    _, _, deck_down, _ = world.deck_pose()
+    deck_down = world.deck_pose()[2]
     cam = np.array([0.0, 0.0, deck_down - 6.0])  # 6 m above the deck surface, nadir
     return world.render_at(cam, R, (1.0, 0.5, deck_down, 0.0))
 
