@@ -15,7 +15,8 @@ Paths, at ground speed `speed` (m/s), heading along the direction of travel:
 The deck's yaw rate steps where the figure-8 changes lobes; the deck's joints follow it exactly.
 With `max_accel` (m/s^2) the rover starts from rest and speeds up at that rate along the same path
 (None: at speed from t = 0, the paper). `random` manoeuvres are in `tagland.sim.rover_random`,
-recorded `waypoints` tracks in `tagland.sim.rover_track`.
+recorded `waypoints` tracks in `tagland.sim.rover_track`; `tagland.sim.rover_paths` picks the
+scenario's.
 """
 
 from __future__ import annotations
@@ -90,18 +91,3 @@ class RoverPath:
         vn, ve = -R * w * math.sin(a), R * w * math.cos(a)
         yaw = math.atan2(ve, vn) if v > 0 else a + turn * math.pi / 2.0
         return RoverState(n, e, yaw, vn, ve, w)
-
-
-def path_from_scenario(sc):
-    """The scenario's rover path: anything with `state(t) -> RoverState`."""
-    if sc.rover_path == "random":
-        from tagland.sim.rover_random import random_track
-
-        return random_track(sc)
-    if sc.rover_path == "waypoints":
-        from tagland.config.waypoints import load_waypoints
-        from tagland.sim.rover_track import waypoint_track
-
-        return waypoint_track(load_waypoints(sc.rover_waypoints))
-    return RoverPath(sc.rover_path, sc.rover_speed, sc.rover_radius, sc.rover_center_north, sc.rover_center_east,
-                     sc.rover_phase_deg, sc.rover_max_accel)

@@ -38,7 +38,8 @@ from tagland.sim.gimbal_camera import camera_pose
 from tagland.sim.hexacopter import DEFAULT_PARAMS, HexacopterParams
 from tagland.sim.deck_motion import DeckAttitude, deck_motion_from_scenario
 from tagland.sim.mjcf import DECK_TOP_M, build_mjcf
-from tagland.sim.rover import RoverState, path_from_scenario
+from tagland.sim.rover import RoverState
+from tagland.sim.rover_paths import path_from_scenario
 from tagland.sim.wind import Wind
 
 _S = np.array([1.0, -1.0, -1.0])  # NWU <-> NED and FLU <-> FRD are both diag(1, -1, -1)

@@ -9,7 +9,7 @@ from tagland.config.scenario import ScenarioConfig
 from tagland.frames import euler_to_R
 from tagland.sim.decoys import place_decoys
 from tagland.sim.render import GroundTag, PlanarRenderer, nadir_rotation
-from tagland.sim.rover import path_from_scenario
+from tagland.sim.rover_paths import path_from_scenario
 from tagland.vision.board import default_board
 from tagland.vision.camera import default_camera
 from tagland.vision.detector import TagDetector

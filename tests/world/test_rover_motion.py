@@ -10,7 +10,8 @@ from hypothesis import strategies as st
 from tagland.config import validate
 from tagland.config.scenario import ScenarioConfig
 from tagland.errors import UserError
-from tagland.sim.rover import RoverPath, path_from_scenario
+from tagland.sim.rover import RoverPath
+from tagland.sim.rover_paths import path_from_scenario
 
 DT = 0.004
 
