@@ -1,7 +1,7 @@
 """The onboard video: H.264 (libx264, yuv420p, +faststart) through PyAV, one frame per camera frame.
 
 Encoding is most of what a run with video costs, so the encoder is set for it: x264's `superfast`
-preset (about half the CPU of `veryfast` per 640x480 frame, files ~10 % larger at the same CRF),
+preset (about half the CPU of `veryfast` per 640x480 frame, files ~25 % larger at the same CRF),
 and frames converted to yuv420p (BT.601, limited range, as swscale would) by OpenCV before they
 reach PyAV.
 """
