@@ -120,6 +120,8 @@ class Observation:
     vehicle_history: recent autopilot states (oldest first, each with `time_s`, about the last
         0.6 s), so that a frame that arrives late can be put into the world with the vehicle
         state at its own time. Empty when the caller keeps no history.
+    target_hint: the rover's latest own position report (its GNSS over a link), if the caller
+        has a source of them; None otherwise. Vision-only flight never needs it.
     """
 
     vehicle: VehicleState
@@ -130,6 +132,23 @@ class Observation:
     board_center_px: tuple[float, float] | None = None
     board_pose: TagPose | None = None
     vehicle_history: tuple[VehicleState, ...] = ()
+    target_hint: "TargetHint | None" = None
+
+
+@dataclass(frozen=True)
+class TargetHint:
+    """A rover's report of its own position (e.g. its GNSS sent over a telemetry link).
+
+    Position and velocity in world NED (the vehicle's local frame), metres and m/s; `time_s` is
+    when the rover measured it, on the same clock as `VehicleState.time_s`; `sigma_m` and
+    `sigma_m_s` are the report's 1-sigma errors. `velocity_ne` is None when the source has none.
+    """
+
+    time_s: float
+    position_ne: tuple[float, float]
+    velocity_ne: tuple[float, float] | None = None
+    sigma_m: float = 3.0
+    sigma_m_s: float = 0.5
 
 
 # ---- setpoints: what an autopilot accepts -------------------------------------------------
