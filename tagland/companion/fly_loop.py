@@ -16,7 +16,9 @@ from __future__ import annotations
 
 import asyncio
 import dataclasses
+import threading
 import time
+from collections import deque
 from pathlib import Path
 
 from tagland.companion.mavsdk_link import FlyError
@@ -26,11 +28,12 @@ from tagland.flight.core import FlightCore
 from tagland.flight.record import Telemetry
 from tagland.flight.summary import FlightSummary, Outcome, latency_of, transitions_of
 from tagland.flight.touchdown_guard import TouchdownGuard
-from tagland.types import AttitudeSetpoint, LandSetpoint, PilotState
+from tagland.types import AttitudeSetpoint, PilotState
 
 _BEFORE_OFFBOARD = (PilotState.INIT, PilotState.TAKEOFF, PilotState.SEARCH)
 
 HISTORY_HZ = 50.0
+STATES_KEPT = 100  # 2 s at HISTORY_HZ: older frames are not used anyway
 ERROR_OUTCOMES = {Outcome.TIMEOUT, Outcome.WATCHDOG, Outcome.LINK_LOST, Outcome.REFUSED, Outcome.INTERRUPTED,
                   Outcome.CAMERA}
 
@@ -39,14 +42,15 @@ class FlightLoop:
     def __init__(self, cfg, link, source, camera, board, pilot, log_dir: Path | None, say, setup=None) -> None:
         self.cfg, self.link, self.pilot, self.say = cfg, link, pilot, say
         self.setup = setup  # companion/px4_setup.Px4Setup: the vehicle's parameters
-        self.guard = TouchdownGuard(setup.guard_limits() if setup is not None else None)
-        self._disarm_t: float | None = None
         self.t0 = time.monotonic()
         self.watchdog = Watchdog(cfg.watchdog, link.level_now, link.hold_now, link.lock_out, lambda: link.last_attitude)
-        self.vision = VisionWorker(source, camera, board, link.state, self.t0, cfg.decimate,
+        self._states: deque = deque(maxlen=STATES_KEPT)  # (fly t, VehicleState), for the vision thread
+        self._states_lock = threading.Lock()
+        self.vision = VisionWorker(source, camera, board, self.state_at, self.t0, cfg.decimate,
                                    on_frame=self.watchdog.feed_camera)
         self.log = Telemetry(log_dir / "telemetry.csv") if log_dir is not None else None
-        self.core = FlightCore(pilot, self.log)
+        self.guard = TouchdownGuard(setup.guard_limits() if setup is not None else None)
+        self.core = FlightCore(pilot, self.log, guard=self.guard)
         self.hover_from_vehicle: float | None = None  # ATTITUDE_TARGET thrust at steady speed, seeded into the pilot
         self.steps = 0
         self.max_step_gap_s = 0.0
@@ -126,7 +130,6 @@ class FlightLoop:
             t = now - self.t0
             vs = self.link.state()
             self._seed_hover()
-            self._now = (t, vs)
             await self.core.step(t, vs, self._observe, self._apply)
             st = self.pilot.status
             self.steps += 1
@@ -148,14 +151,28 @@ class FlightLoop:
     async def _keep_history(self) -> None:
         """The autopilot's state at HISTORY_HZ on the fly clock, as the simulator keeps it."""
         while True:
-            self.core.remember(dataclasses.replace(self.link.state(), time_s=self.t()))
+            vs = dataclasses.replace(self.link.state(), time_s=self.t())
+            self.core.remember(vs)
+            with self._states_lock:
+                self._states.append(vs)
             await asyncio.sleep(1.0 / HISTORY_HZ)
+
+    def state_at(self, t: float):
+        """The autopilot state nearest to fly time t (thread-safe: the vision thread asks)."""
+        with self._states_lock:
+            states = tuple(self._states)
+        if not states or t >= states[-1].time_s:
+            return self.link.state()
+        return min(states, key=lambda s: abs(s.time_s - t))
 
     def _observe(self, vs, history):
         return dataclasses.replace(self.vision.observation(vs), vehicle_history=history)
 
     async def _apply(self, sp):
-        sp = await self._guard(*self._now, self.pilot.status.state, sp)
+        act = self.core.disarm_request  # the touchdown guard's (flight/core.py)
+        if act is not None:
+            self.say(f"tagland fly: t={self.t():6.1f} s  {act.reason}")
+            await self.link.disarm(force=act.kind == "force_disarm")
         if not isinstance(sp, AttitudeSetpoint):
             self.watchdog.set_active(False)  # leaving offboard: a mode command may wait for its ACK
         await self.link.apply(sp)
@@ -173,19 +190,6 @@ class FlightLoop:
             t = self.pilot.config.thrust
             vertical.hover = min(max(h, t.hover_min), t.hover_max)
             self.hover_from_vehicle = round(h, 4)
-
-    async def _guard(self, t: float, vs, state, sp):
-        """The touchdown guard (flight/touchdown_guard.py): LAND instead of the pilot's setpoint, or a disarm."""
-        act = self.guard.update(t, state, vs)
-        if act is None:
-            return sp
-        if act.kind == "land":
-            return LandSetpoint()
-        if self._disarm_t is None or t - self._disarm_t > 2.0:  # again if PX4 refused it
-            self._disarm_t = t
-            self.say(f"tagland fly: t={t:6.1f} s  {act.reason}")
-            await self.link.disarm(force=act.kind == "force_disarm")
-        return sp
 
     def _announce(self, st) -> None:
         for tr in st.transitions:
@@ -215,6 +219,7 @@ class FlightLoop:
             pilot=config.model_dump() if (config := getattr(self.pilot, "config", None)) is not None else None,
             pilot_transitions=transitions_of(self.pilot.status),
             latency_estimate_s=latency_of(self.pilot.status),
+            touchdown_guard=core.guard_actions(),
             autopilot_events=[{"t": round(m - self.t0, 3), "event": text} for m, text in self.link.events],
             pilot_hz=self.cfg.pilot_hz,
             wall_time_s=_r(self.t()),
@@ -229,8 +234,6 @@ class FlightLoop:
                 "detect_ms_max": round(1000 * v.detect_max_s, 2),
                 "max_frame_gap_s": round(v.max_frame_gap_s, 4),
                 "hover_thrust_from_vehicle": self.hover_from_vehicle,
-                "touchdown_guard": [{"t": round(t, 3), "action": a.kind, "reason": a.reason}
-                                    for t, a in self.guard.actions],
                 "statustext": [(round(m - self.t0, 3), sev, text) for m, sev, text in self.link.feedback.statustexts[-50:]],
                 "watchdog": None if trip is None else {
                     "reason": trip.reason, "action": trip.action,

@@ -17,7 +17,7 @@ from tagland.flight.summary import FlightSummary, Outcome
 
 async def run_landing_target(cfg, link, source, camera, board, say) -> dict:
     t0 = time.monotonic()
-    vision = VisionWorker(source, camera, board, link.state, t0, cfg.decimate).start()
+    vision = VisionWorker(source, camera, board, lambda t: link.state(), t0, cfg.decimate).start()
     sender = LandingTargetSender(link.system, cfg.landing_target_frame)
     say(f"tagland fly: sending LANDING_TARGET ({cfg.landing_target_frame} frame); Ctrl-C to stop")
     last_capture = None

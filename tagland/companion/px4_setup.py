@@ -45,8 +45,7 @@ class Px4Setup:
         return default if v is None or not math.isfinite(v) else float(v)
 
     def guard_limits(self) -> GuardLimits:
-        return GuardLimits(xy_vel_max=self.get("LNDMC_XY_VEL_MAX", 1.5), z_vel_max=self.get("LNDMC_Z_VEL_MAX", 0.25),
-                           disarm_land_s=self.get("COM_DISARM_LAND", 2.0), trig_time_s=self.get("LNDMC_TRIG_TIME", 1.0))
+        return GuardLimits.from_px4(self.get)
 
     def touchdown_thrust(self) -> float | None:
         """The vehicle's MPC_MANTHR_MIN (PX4 accepts up to it + 0.01 in OFFBOARD), if it has one."""

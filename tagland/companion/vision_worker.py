@@ -1,7 +1,9 @@
 """fly's eyes: a thread that turns the newest camera frame into the newest Observation.
 
 Frame -> TrackingDetector -> build_observation (the same vision code the simulator runs), with
-the vehicle state at arrival (the attitude resolves the small tag's pose ambiguity). Only the
+the vehicle state at the frame's arrival, not at the end of its detection (`state_at`: the
+attitude fixes the board's normal and the small tag's pose ambiguity; a detection that takes
+0.1-0.5 s on a loaded computer would otherwise pair the frame with a later attitude). Only the
 newest frame is ever worked on; a frame that takes long to detect makes the next one be skipped,
 never queued. Times: `capture_time` is the frame's arrival on the fly clock (seconds since the
 flight started), which is what the pilot ages observations against.
@@ -18,12 +20,12 @@ from tagland.types import Observation, VehicleState
 
 
 class VisionWorker:
-    def __init__(self, source, camera, board, vehicle_state: Callable[[], VehicleState], t0_mono: float,
+    def __init__(self, source, camera, board, state_at: Callable[[float], VehicleState], t0_mono: float,
                  decimate: float = 1.0, on_frame: Callable[[float], None] | None = None) -> None:
         from tagland.vision.tracking import TrackingDetector
 
         self.source, self.camera, self.board = source, camera, board
-        self._state = vehicle_state
+        self._state_at = state_at  # the vehicle state at a time on the fly clock
         self._t0 = t0_mono
         self._on_frame = on_frame
         self._detector = TrackingDetector(board, decimate=decimate)
@@ -67,10 +69,11 @@ class VisionWorker:
                     return
                 continue
             t = frame.received_mono - self._t0
+            vehicle = self._state_at(t)  # before detecting: the state when the frame came in
             c0 = time.perf_counter()
             try:
                 dets = self._detector.detect(frame.image, t)
-                obs = build_observation(dets, self._state(), t, self.camera, self.board)
+                obs = build_observation(dets, vehicle, t, self.camera, self.board)
             except Exception as exc:  # noqa: BLE001 (a bad frame must not kill the eyes; the watchdog sees it)
                 self.error = f"vision: {exc.__class__.__name__}: {exc}"
                 continue

@@ -10,7 +10,10 @@ The core also keeps what every path needs from the autopilot's states:
   adds the state it was given);
 - the pilot-side facts of the summary (`first_detection_s`, `armed_t`, `touchdown_t`, max tilt
   from the autopilot's attitude), counted as `tagland.flight.summary` says;
-- the pilot-side ending (`ending`): how a flight ends when only the vehicle's side is known.
+- the pilot-side ending (`ending`): how a flight ends when only the vehicle's side is known;
+- the touchdown guard (flight/touchdown_guard.py), once for every path: after the pilot's
+  touchdown it may replace the setpoint with LAND, or ask for a disarm (`disarm_request`, set for
+  the step's `apply` to send: at most every `DISARM_RETRY_S`, again while PX4 refuses it).
 """
 
 from __future__ import annotations
@@ -23,9 +26,12 @@ from typing import Any
 
 from tagland.flight.record import StepRecord, Telemetry
 from tagland.flight.summary import Outcome
-from tagland.types import FlightMode, HoldSetpoint, IdleSetpoint, Observation, PilotState, Setpoint, VehicleState
+from tagland.flight.touchdown_guard import GuardAction, TouchdownGuard
+from tagland.types import (FlightMode, HoldSetpoint, IdleSetpoint, LandSetpoint, Observation, PilotState, Setpoint,
+                           VehicleState)
 
 HISTORY_S = 0.6
+DISARM_RETRY_S = 2.0
 _NOT_YET = (PilotState.INIT, PilotState.TAKEOFF)  # paper Figure 8: detection starts at altitude
 _ON_DECK = (PilotState.TOUCHDOWN, PilotState.LANDED)
 
@@ -34,8 +40,11 @@ Observe = Callable[[VehicleState, tuple[VehicleState, ...]], Observation]
 
 class FlightCore:
     def __init__(self, pilot, telemetry: Telemetry | None = None, *, record_each_step: bool = True,
-                 history_s: float = HISTORY_S) -> None:
+                 history_s: float = HISTORY_S, guard: TouchdownGuard | None = None) -> None:
         self.pilot = pilot
+        self.guard = guard or TouchdownGuard()
+        self.disarm_request: GuardAction | None = None  # this step's: the path's apply sends it
+        self._disarm_t: float | None = None
         self.telemetry = telemetry
         self.record_each_step = record_each_step  # False: the path records at its own rate (`record`)
         self.history_s = history_s
@@ -79,7 +88,7 @@ class FlightCore:
         obs = observe(vehicle, self.history)
         if obs.detections and self.first_detection_s is None and before not in _NOT_YET:
             self.first_detection_s = obs.capture_time
-        sp = self.pilot.step(obs, t)
+        sp = self._guarded(t, vehicle, self.pilot.step(obs, t))
         self.setpoint, self.observation = sp, obs
         self.steps += 1
         if self.touchdown_t is None and self.pilot.status.state in _ON_DECK:
@@ -88,6 +97,22 @@ class FlightCore:
         if self.record_each_step:
             self.record(t, vehicle)
         return result
+
+    def _guarded(self, t: float, vehicle: VehicleState, sp: Setpoint) -> Setpoint:
+        """The touchdown guard's word on the pilot's setpoint: LAND instead, or a disarm beside it."""
+        self.disarm_request = None
+        act = self.guard.update(t, self.pilot.status.state, vehicle)
+        if act is None:
+            return sp
+        if act.kind == "land":
+            return LandSetpoint()
+        if self._disarm_t is None or t - self._disarm_t > DISARM_RETRY_S:
+            self._disarm_t, self.disarm_request = t, act
+        return sp
+
+    def guard_actions(self) -> list[dict]:
+        """The touchdown guard's actions, for the summary's `touchdown_guard`."""
+        return [{"t": round(t, 3), "action": a.kind, "reason": a.reason} for t, a in self.guard.actions]
 
     def record(self, t: float, vehicle: VehicleState | None, truth=None, world=None) -> StepRecord:
         """One telemetry row: this instant's vehicle (and truth, and the world's effects) with the last step's decision."""

@@ -75,6 +75,7 @@ class FlightSummary:
     pilot: dict | None = OMIT  # the pilot's configuration, where the pilot runs
     pilot_transitions: list[dict] | None = OMIT  # where the pilot runs
     latency_estimate_s: float | None = OMIT  # the pilot's camera-latency estimate (deck law), where the pilot runs
+    touchdown_guard: list[dict] | None = OMIT  # the touchdown guard's actions {"t", "action", "reason"} (flight/core.py)
     autopilot_events: list[dict] = field(default_factory=list)  # {"t", "event"}: mode changes, commands
     physics_hz: float | None = OMIT
     camera_hz: float | None = OMIT

@@ -21,6 +21,7 @@ Pure and synchronous: `update(t, pilot_state, vehicle)` -> an action or None; no
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from tagland.types import PilotState, VehicleState
@@ -37,6 +38,12 @@ class GuardLimits:
     disarm_margin_s: float = 2.0
     land_after_s: float = 3.0  # > LNDMC_TRIG_TIME: PX4 had its chance in OFFBOARD
     force_after_land_s: float = 6.0
+
+    @classmethod
+    def from_px4(cls, get: Callable[[str, float], float]) -> "GuardLimits":
+        """From the vehicle's PX4 parameters; `get(name, default)` (fly: read at connect; the simulator: its own)."""
+        return cls(xy_vel_max=get("LNDMC_XY_VEL_MAX", 1.5), z_vel_max=get("LNDMC_Z_VEL_MAX", 0.25),
+                   disarm_land_s=get("COM_DISARM_LAND", 2.0), trig_time_s=get("LNDMC_TRIG_TIME", 1.0))
 
 
 @dataclass(frozen=True)

@@ -38,6 +38,7 @@ import numpy as np
 
 from tagland import __version__
 from tagland.flight.core import FlightCore
+from tagland.flight.touchdown_guard import GuardLimits, TouchdownGuard
 from tagland.flight.record import Telemetry
 from tagland.flight.summary import FlightSummary, latency_of, transitions_of, write_summary
 from tagland.output_dir import check_out_dir, discard, make_staging_dir, publish
@@ -145,7 +146,8 @@ def _fly(sc, pcfg, Pilot, apply_setpoint, build_observation, video_dir: Path | N
     telem_every = round(1.0 / (TELEMETRY_HZ * dt))
     prog_every = round(0.5 / dt)
     n_max = math.ceil(sc.max_duration / dt)
-    core = FlightCore(pilot, telem, record_each_step=False)
+    limits = GuardLimits.from_px4(lambda name, default: fc.px4[name] if name in fc.px4 else default)
+    core = FlightCore(pilot, telem, record_each_step=False, guard=TouchdownGuard(limits))
     pilot_dets: dict[int, list] = {}
     history_every = round(1.0 / (HISTORY_HZ * dt))
     not_yet = (PilotState.INIT, PilotState.TAKEOFF)  # Figure 8: detect once at altitude
@@ -165,6 +167,8 @@ def _fly(sc, pcfg, Pilot, apply_setpoint, build_observation, video_dir: Path | N
     def apply(sp):
         if effects.setpoints_reach_autopilot:  # a link_loss: nothing reaches the autopilot
             apply_setpoint(fc, sp, world.time)
+            if core.disarm_request is not None:  # the touchdown guard's (flight/core.py)
+                fc.disarm(force=core.disarm_request.kind == "force_disarm")
 
     verdict = None
     for n in range(n_max + 1):
@@ -202,11 +206,12 @@ def _fly(sc, pcfg, Pilot, apply_setpoint, build_observation, video_dir: Path | N
         writer.close()
     if progress is not None:
         progress(1.0)
-    summary = _summary(sc, pcfg, world, judge, core.first_detection_s, pilot, fc, effects)
+    summary = _summary(sc, pcfg, world, judge, core, pilot, fc, effects)
     return summary, telem
 
 
-def _summary(sc, pcfg, world, judge, first_detection, pilot, fc, effects) -> dict:
+def _summary(sc, pcfg, world, judge, core, pilot, fc, effects) -> dict:
+    first_detection = core.first_detection_s
     td_t = judge.touchdown["t"] if judge.touchdown else None
     return FlightSummary(
         **judge.summary_fields(world.time),
@@ -218,6 +223,7 @@ def _summary(sc, pcfg, world, judge, first_detection, pilot, fc, effects) -> dic
         pilot=pcfg.model_dump(),
         pilot_transitions=transitions_of(pilot.status),
         latency_estimate_s=latency_of(pilot.status),
+        touchdown_guard=core.guard_actions(),
         autopilot_events=[{"t": t, "event": e} for t, e in fc.events],
         physics_hz=PHYSICS_HZ,
         camera_hz=FRAME_RATE_HZ,

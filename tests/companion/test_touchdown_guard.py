@@ -66,3 +66,45 @@ def test_a_speed_dip_in_the_window_is_not_a_fast_deck():
     g = TouchdownGuard(GuardLimits(xy_vel_max=1.5, contact_s=1.0, land_after_s=3.0))
     acts = _run(g, 0.5, speed=2.0) + _run(g, 0.1, t0=0.5, speed=1.0) + _run(g, 1.0, t0=0.6, speed=2.0)
     assert all(a is None for _, a in acts)
+
+
+class _TouchedDown:
+    """A pilot already in TOUCHDOWN, commanding level attitude at minimum thrust."""
+
+    def __init__(self):
+        from tagland.types import PilotState, PilotStatus
+
+        self.status = PilotStatus(state=PilotState.TOUCHDOWN)
+
+    def step(self, obs, t):
+        from tagland.types import AttitudeSetpoint
+
+        return AttitudeSetpoint(0.0, 0.0, 0.0, 0.08)
+
+
+def _core_run(seconds: float, **vehicle):
+    """The flight core (the one every path steps) over a vehicle on the deck: what each step applied."""
+    from tagland.flight.core import FlightCore
+    from tagland.types import Observation
+
+    core, out, t = FlightCore(_TouchedDown()), [], 0.0
+    while t < seconds - 1e-9:
+        t += 0.1
+        applied = core.step(t, _v(**vehicle), lambda v, h: Observation(vehicle=v), lambda sp: sp)
+        out.append((round(t, 1), type(applied).__name__, core.disarm_request.kind if core.disarm_request else None))
+    return core, out
+
+
+def test_the_flight_core_runs_the_guard_for_every_path():
+    """The core (lockstep sim, fly) asks for the force-disarm on a fast deck, re-asked only every 2 s."""
+    core, out = _core_run(4.0, speed=2.2, vz=0.05)
+    asks = [t for t, _, d in out if d == "force_disarm"]
+    assert asks and 0.9 <= asks[0] <= 1.2 and len(asks) == 2 and 1.9 < asks[1] - asks[0] < 2.2
+    assert all(kind == "AttitudeSetpoint" for _, kind, _ in out)  # the pilot's setpoint still goes out
+    assert core.guard_actions()[0]["action"] == "force_disarm"
+
+
+def test_the_flight_core_hands_a_slow_deck_to_land():
+    core, out = _core_run(4.0, speed=1.0)
+    kinds = [kind for t, kind, _ in out if t >= 3.2]
+    assert kinds and all(k == "LandSetpoint" for k in kinds)  # the setpoint applied is LAND

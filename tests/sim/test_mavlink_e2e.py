@@ -38,13 +38,14 @@ def _free_tcp_port() -> int:
 class Sim:
     """`tagland sim --mavlink` as a subprocess (the vehicle sends to `port`, GCS on `gcs_port`)."""
 
-    def __init__(self, tmp: Path, port: int, gcs_port: int, max_duration: float = 60.0) -> None:
+    def __init__(self, tmp: Path, port: int, gcs_port: int, max_duration: float = 60.0, extra: tuple = ()) -> None:
         self.cam = f"http://127.0.0.1:{_free_tcp_port()}/camera.mjpg"
         self.out = tmp / "sim"
         self.log = open(tmp / "sim.log", "w")
         self.proc = subprocess.Popen(
             [*TAGLAND, "sim", "--mavlink", f"udp://127.0.0.1:{port}", "--gcs", f"udp://127.0.0.1:{gcs_port}",
-             "--camera-url", self.cam, "--out", str(self.out), "--max-duration", str(max_duration), "--no-video"],
+             "--camera-url", self.cam, "--out", str(self.out), "--max-duration", str(max_duration), "--no-video",
+             *extra],
             stdout=self.log, stderr=subprocess.STDOUT, cwd=ROOT, env={**os.environ, "PYTHONUNBUFFERED": "1"},
         )
 
@@ -70,7 +71,9 @@ def _wait_camera(url: str, timeout: float = 20.0) -> None:
 def test_fly_lands_on_the_moving_deck(tmp_path):
     port, gcs_port = free_udp_port(), free_udp_port()
     with GcsListener(gcs_port) as gcs:
-        sim = Sim(tmp_path, port, gcs_port)
+        # the vehicle's EKF initialised 30 m north, 20 m west and 1.5 m below where it takes off (PX4's
+        # local frame is from the EKF origin): fly uses only relative geometry and the height above home
+        sim = Sim(tmp_path, port, gcs_port, extra=("--ekf-origin", "30,-20,1.5"))
         try:
             _wait_camera(sim.cam)
             t0 = time.monotonic()
@@ -85,6 +88,7 @@ def test_fly_lands_on_the_moving_deck(tmp_path):
             summary = sim.stop()
         modes = {m for _, m, _, _ in gcs.modes}
         autopilots = {a for _, _, _, a in gcs.modes}
+        home = gcs.other["HOME_POSITION"][-1]
     fly_summary = json.loads((tmp_path / "fly" / "summary.json").read_text())
     print(f"\ne2e: sim {summary['outcome']}, offset {summary['touchdown_offset_m']}, touchdown at "
           f"{summary['touchdown_time_s']} s; fly {fly_summary['outcome']}, time to land "
@@ -95,6 +99,7 @@ def test_fly_lands_on_the_moving_deck(tmp_path):
     assert fly_summary["outcome"] == "landed"
     assert {"takeoff", "hold", "offboard"} <= modes and autopilots == {12}  # the GCS saw a PX4 fly it
     assert summary["realtime"]["setpoints_received"] > 100
+    assert (home.x, home.y, home.z) == pytest.approx((-30.0, 20.0, -1.5), abs=0.3)  # home is not the origin
     # PX4's own ending (MulticopterLandDetector + commander's auto-disarm): landed in OFFBOARD at the
     # vehicle's MPC_MANTHR_MIN, disarmed COM_DISARM_LAND later. With the old 0.1 touchdown thrust PX4
     # never lands in OFFBOARD, and fly's touchdown guard would have to hand over to LAND (or disarm).
@@ -103,7 +108,7 @@ def test_fly_lands_on_the_moving_deck(tmp_path):
     t_disarmed = next(t for t, e in events if e == "disarmed" and t > t_landed)
     assert t_disarmed - t_landed == pytest.approx(2.0, abs=0.05)  # COM_DISARM_LAND
     assert not any(e.endswith("-> land") for t, e in events if t < t_landed)  # landed in OFFBOARD
-    assert fly_summary["realtime"]["touchdown_guard"] == []
+    assert fly_summary["touchdown_guard"] == []
     assert fly_summary["realtime"]["hover_thrust_from_vehicle"] == pytest.approx(0.41, abs=0.03)  # ATTITUDE_TARGET, steady HOLD / TAKEOFF
     # the parameters fly changed (MAVSDK's take-off altitude, --set-failsafe) read as before
     assert summary["realtime"]["px4_parameters"]["MIS_TAKEOFF_ALT"] == 2.5 and summary["realtime"]["px4_parameters"]["COM_OBL_RC_ACT"] == 0

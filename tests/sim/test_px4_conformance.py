@@ -256,3 +256,60 @@ def test_landing_target_stamped_on_another_clock_is_stale_or_future():
 def test_before_convergence_px4_stamps_on_arrival():
     sync = Px4Timesync()
     assert landing_target_age(sync, 123, 50.0) == 0.0
+
+
+# ---- ekf2 origin, commander/HomePosition.cpp, mavlink streams LOCAL_POSITION_NED / HOME_POSITION /
+# ---- GPS_GLOBAL_ORIGIN / GLOBAL_POSITION_INT ------------------------------------------------------
+
+def _latest(gcs, kind: str, timeout: float = 3.0):
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout:
+        got = gcs.other.get(kind, [])
+        if got:
+            return got[-1]
+        time.sleep(0.05)
+    raise AssertionError(f"no {kind}")
+
+
+def test_local_position_is_from_the_ekf_origin_and_home_is_set_at_arming():
+    """EKF2's origin is where it initialised (GPS_GLOBAL_ORIGIN = vehicle_local_position ref_lat/lon/alt):
+    LOCAL_POSITION_NED is NED from it, not from home. Home follows the vehicle while it is disarmed
+    on the ground and is set at arming (`HomePosition::update`); HOME_POSITION carries its x, y, z in
+    the local frame, GLOBAL_POSITION_INT's relative_alt is the height above home."""
+    from tagland.sim.mavlink.local_frame import geodetic_to_ned
+    from tests.companion.fake_vehicle import ServedFake, free_udp_port
+    from tests.companion.gcs_listener import GcsListener
+
+    gcs_port = free_udp_port()
+    offset = (30.0, -20.0, 1.5)  # powered on 30 m north, 20 m west of here, 1.5 m lower
+    with GcsListener(gcs_port) as gcs, ServedFake(free_udp_port(), gcs_port, ekf_origin_offset_ned=offset) as served:
+        served.ap.pos = [5.0, 5.0, 0.0]  # carried 5 m north, 5 m east before arming
+        time.sleep(2.5)
+        served.ap.arm()
+        time.sleep(0.3)
+        served.ap.pos = [9.0, 1.0, -2.0]  # flown 2 m up, elsewhere: home stays where it armed
+        time.sleep(2.5)
+        origin = _latest(gcs, "GPS_GLOBAL_ORIGIN")
+        home = _latest(gcs, "HOME_POSITION")
+        lpos = _latest(gcs, "LOCAL_POSITION_NED")
+        gpos = _latest(gcs, "GLOBAL_POSITION_INT")
+    o = (origin.latitude * 1e-7, origin.longitude * 1e-7, origin.altitude * 1e-3)
+    assert o == pytest.approx((47.397742, 8.545594, 488.0), abs=1e-6)  # PX4 SITL's origin
+    assert (home.x, home.y, home.z) == pytest.approx((5.0 - 30.0, 5.0 + 20.0, -1.5), abs=1e-3)
+    # HOME_POSITION's geodetic position and its x, y, z agree through the origin (MapProjection)
+    assert geodetic_to_ned(o, home.latitude * 1e-7, home.longitude * 1e-7, home.altitude * 1e-3) == pytest.approx(
+        (home.x, home.y, home.z), abs=0.02)
+    assert (lpos.x, lpos.y, lpos.z) == pytest.approx((9.0 - 30.0, 1.0 + 20.0, -2.0 - 1.5), abs=1e-3)
+    assert gpos.relative_alt == pytest.approx(2000, abs=2)  # above home, not above the origin
+    assert geodetic_to_ned(o, gpos.lat * 1e-7, gpos.lon * 1e-7, gpos.alt * 1e-3) == pytest.approx(
+        (lpos.x, lpos.y, lpos.z), abs=0.02)
+
+
+def test_ekf_origin_flag_is_checked_at_the_boundary():
+    from tagland.errors import UserError
+    from tagland.sim.mavlink.vehicle import parse_ekf_origin
+
+    assert parse_ekf_origin("30,-20,1.5") == (30.0, -20.0, 1.5) and parse_ekf_origin(None) == (0.0, 0.0, 0.0)
+    for bad in ("1,2", "a,b,c", "nan,0,0", "1e6,0,0", ""):
+        with pytest.raises(UserError, match="--ekf-origin"):
+            parse_ekf_origin(bad)

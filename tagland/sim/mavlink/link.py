@@ -81,6 +81,7 @@ DEFAULT_RATES_HZ = {
     "LOCAL_POSITION_NED": 30.0,
     "ATTITUDE": 50.0,
     "HOME_POSITION": 0.5,
+    "GPS_GLOBAL_ORIGIN": 0.1,  # PX4 sends it on change and on request; repeated for late clients
     "GPS_RAW_INT": 5.0,
     "ALTITUDE": 10.0,
     "ATTITUDE_TARGET": 10.0,  # PX4's onboard-link rates (mavlink_main.cpp, MAVLINK_MODE_ONBOARD)

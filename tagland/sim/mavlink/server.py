@@ -3,7 +3,8 @@
 What MAVSDK, QGroundControl and MAVProxy need from a PX4 vehicle, and nothing more:
 HEARTBEAT (MAV_AUTOPILOT_PX4, compid 1, PX4 custom-mode encoding), SYS_STATUS,
 EXTENDED_SYS_STATE, GLOBAL_POSITION_INT, LOCAL_POSITION_NED, ATTITUDE, GPS_RAW_INT,
-HOME_POSITION, AUTOPILOT_VERSION, COMMAND_ACK for COMMAND_LONG/COMMAND_INT (arm/disarm,
+HOME_POSITION, GPS_GLOBAL_ORIGIN (positions in PX4's local frame: NED from the EKF origin, home
+set at arming, `local_frame`), AUTOPILOT_VERSION, COMMAND_ACK for COMMAND_LONG/COMMAND_INT (arm/disarm,
 takeoff, land, do_set_mode, message intervals/requests), the parameter protocol (PX4's names
 and defaults: the autopilot's own live PX4 parameters when it has them, sim/px4_params.py, so a
 PARAM_SET changes the vehicle and persists for the run; its tuning read-only, see
@@ -22,6 +23,7 @@ vehicle time t (seconds; the simulator's clock, equal to wall time when served i
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -31,7 +33,8 @@ from tagland.sim.mavlink import ftp, px4_modes
 from tagland.sim.mavlink.decode import Accepted, Rejected
 from tagland.sim.mavlink.px4_param_table import autopilot_params
 from tagland.sim.mavlink.link import Link, LinkUrl, open_link
-from tagland.sim.mavlink.telemetry import publish_streams, send_autopilot_version, send_home
+from tagland.sim.mavlink.local_frame import LocalFrame
+from tagland.sim.mavlink.telemetry import publish_streams, send_autopilot_version, send_global_origin, send_home
 from tagland.sim.mavlink.timesync import Px4Timesync, landing_target_age
 from tagland.sim.px4_params import PARAM_INT32, PX4Params
 from tagland.types import FlightMode, VehicleState
@@ -52,7 +55,8 @@ CMD_REQUEST_AUTOPILOT_CAPABILITIES = 520
 RESULT_ACCEPTED, RESULT_TEMP_REJECTED, RESULT_DENIED, RESULT_UNSUPPORTED, RESULT_FAILED = 0, 1, 2, 3, 4
 MSG_IDS = {
     0: "HEARTBEAT", 1: "SYS_STATUS", 24: "GPS_RAW_INT", 30: "ATTITUDE", 32: "LOCAL_POSITION_NED",
-    33: "GLOBAL_POSITION_INT", 141: "ALTITUDE", 242: "HOME_POSITION", 245: "EXTENDED_SYS_STATE",
+    33: "GLOBAL_POSITION_INT", 49: "GPS_GLOBAL_ORIGIN", 141: "ALTITUDE", 242: "HOME_POSITION",
+    245: "EXTENDED_SYS_STATE",
 }
 FORCE_DISARM = 21196.0  # MAV_CMD_COMPONENT_ARM_DISARM param2: PX4 disarms even in the air
 SEVERITY_CRITICAL, SEVERITY_WARNING, SEVERITY_INFO = 2, 4, 6
@@ -69,17 +73,22 @@ class MavlinkServer:
     def __init__(
         self,
         autopilot: Autopilot,
-        kinematics: Callable[[], VehicleState],  # the pose it reports: world NED from home, rates
+        kinematics: Callable[[], VehicleState],  # the true pose in the caller's world NED, and rates
         mavlink_url: LinkUrl,
         gcs_url: LinkUrl | None = None,
-        home: tuple[float, float, float] = (47.397742, 8.545594, 488.0),
+        origin: tuple[float, float, float] = (47.397742, 8.545594, 488.0),
+        ekf_origin_offset_ned: tuple[float, float, float] = (0.0, 0.0, 0.0),
         takeoff_altitude_m: float = 2.5,
         offboard_loss_timeout_s: float = 1.0,
         px4_params: dict[str, float] | None = None,
     ) -> None:
         self.autopilot = autopilot
         self.kinematics = kinematics
-        self.home = home  # latitude deg, longitude deg, AMSL m (PX4 SITL's default home)
+        # The EKF origin (PX4 SITL's default location): where the vehicle stood when the server
+        # started (its power-on), moved by `ekf_origin_offset_ned` (world NED m) for a vehicle whose
+        # EKF initialised elsewhere; LOCAL_POSITION_NED is from it, home is set at arming (local_frame.py).
+        start = kinematics().position_ned or (0.0, 0.0, 0.0)
+        self.frame = LocalFrame(origin, tuple(float(s + o) for s, o in zip(start, ekf_origin_offset_ned)))
         # PX4's parameters: the autopilot's own live ones (the simulator's), else a set of our own with
         # PX4's defaults; its tuning read-only under PX4's names
         own = getattr(autopilot, "px4", None)
@@ -113,9 +122,10 @@ class MavlinkServer:
                 self._receive(link, item, t)
         self._check_offboard_loss(t)
         state = self.autopilot.state()
-        kin = self.kinematics()
+        kin = self.local_kinematics()
+        self.frame.track_home(state.armed, state.landed, kin.position_ned)
         for link in self.links:
-            publish_streams(link, t, state, kin, self.home)
+            publish_streams(link, t, state, kin, self.frame)
             for severity, text in self._pending_text:
                 link.mav.statustext_send(severity, text.encode()[:50])
             if link.due("ATTITUDE_TARGET", t):
@@ -123,6 +133,11 @@ class MavlinkServer:
             if link.due("TIMESYNC", t):
                 link.mav.timesync_send(*self.timesync.request(t))
         self._pending_text.clear()
+
+    def local_kinematics(self) -> VehicleState:
+        """The pose the vehicle reports: its position in the local frame (NED from the EKF origin)."""
+        kin = self.kinematics()
+        return dataclasses.replace(kin, position_ned=self.frame.local(kin.position_ned or (0.0, 0.0, 0.0)))
 
     def input_report(self) -> dict:
         """What the decoding boundary refused or dropped, for the flight's summary."""
@@ -306,7 +321,7 @@ class MavlinkServer:
             alt_amsl = msg.param7 if kind_is_long(msg) else msg.z
             alt = self.params["MIS_TAKEOFF_ALT"]
             if math.isfinite(alt_amsl):
-                alt = float(alt_amsl) - self.home[2]
+                alt = float(alt_amsl) - self.frame.home_geodetic()[2]
             if not ap.state().armed or alt <= 0.0:
                 return RESULT_DENIED
             return RESULT_ACCEPTED if ap.takeoff(alt) else RESULT_DENIED
@@ -330,7 +345,9 @@ class MavlinkServer:
             if msg_id == 148:
                 send_autopilot_version(link)
             elif msg_id == 242:
-                send_home(link, t, self.home)
+                send_home(link, t, self.frame)
+            elif msg_id == 49:
+                send_global_origin(link, t, self.frame)
             elif msg_id in MSG_IDS:
                 link.last_sent.pop(MSG_IDS[msg_id], None)
             else:

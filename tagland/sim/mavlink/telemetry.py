@@ -6,9 +6,9 @@ import math
 
 from tagland.sim.mavlink import px4_modes
 from tagland.sim.mavlink.link import Link
+from tagland.sim.mavlink.local_frame import LocalFrame
 from tagland.types import FlightMode, VehicleState
 
-EARTH_RADIUS_M = 6378137.0
 LANDED_ON_GROUND, LANDED_IN_AIR, LANDED_TAKEOFF, LANDED_LANDING = 1, 2, 3, 4
 # SYS_STATUS sensors (MAV_SYS_STATUS_SENSOR) the simulated vehicle has: an IMU (3D gyro, 3D accel),
 # a position estimate (reported as GPS), the attitude estimate (AHRS), the control loops (angular
@@ -18,14 +18,6 @@ LANDED_ON_GROUND, LANDED_IN_AIR, LANDED_TAKEOFF, LANDED_LANDING = 1, 2, 3, 4
 SENSORS_PRESENT = 0x1 | 0x2 | 0x20 | 0x400 | 0x800 | 0x1000 | 0x2000 | 0x4000 | 0x8000 | 0x200000
 GEOFENCE = 0x100000
 SENSORS_HEALTH = SENSORS_PRESENT | GEOFENCE
-
-
-def ned_to_geodetic(home: tuple[float, float, float], n: float, e: float, d: float) -> tuple[float, float, float]:
-    """Flat-earth NED offset from home -> (lat deg, lon deg, AMSL m); exact enough for metres."""
-    lat0, lon0, alt0 = home
-    lat = lat0 + math.degrees(n / EARTH_RADIUS_M)
-    lon = lon0 + math.degrees(e / (EARTH_RADIUS_M * math.cos(math.radians(lat0))))
-    return lat, lon, alt0 - d
 
 
 def landed_state(vs: VehicleState) -> int:
@@ -38,12 +30,20 @@ def landed_state(vs: VehicleState) -> int:
     return LANDED_IN_AIR
 
 
-def send_home(link: Link, t: float, home: tuple[float, float, float]) -> None:
-    lat, lon, alt = home
+def send_home(link: Link, t: float, frame: LocalFrame) -> None:
+    """HOME_POSITION: home's geodetic position and its x, y, z in the local frame (streams/HOME_POSITION.hpp)."""
+    lat, lon, alt = frame.home_geodetic()
+    x, y, z = frame.home
     link.mav.home_position_send(
-        int(lat * 1e7), int(lon * 1e7), int(alt * 1000), 0.0, 0.0, 0.0, [1.0, 0.0, 0.0, 0.0], 0.0, 0.0, 0.0,
+        int(lat * 1e7), int(lon * 1e7), int(alt * 1000), x, y, z, [1.0, 0.0, 0.0, 0.0], 0.0, 0.0, 0.0,
         int(t * 1e6),
     )
+
+
+def send_global_origin(link: Link, t: float, frame: LocalFrame) -> None:
+    """GPS_GLOBAL_ORIGIN: the EKF origin (vehicle_local_position ref_lat/lon/alt, streams/GPS_GLOBAL_ORIGIN.hpp)."""
+    lat, lon, alt = frame.origin_geodetic
+    link.mav.gps_global_origin_send(int(lat * 1e7), int(lon * 1e7), int(alt * 1000), int(t * 1e6))
 
 
 def send_autopilot_version(link: Link) -> None:
@@ -53,9 +53,9 @@ def send_autopilot_version(link: Link) -> None:
     link.mav.autopilot_version_send(caps, version, 0, 0, 0, [0] * 8, [0] * 8, [0] * 8, 0, 0, 1)
 
 
-def publish_streams(link: Link, t: float, vs: VehicleState, kin: VehicleState, home: tuple[float, float, float]) -> None:
+def publish_streams(link: Link, t: float, vs: VehicleState, kin: VehicleState, frame: LocalFrame) -> None:
     """Send every stream of `link` that is due at vehicle time t: the mode and arming of `vs`, the
-    position (world NED from home), velocity, attitude and body rates of `kin`."""
+    position (local NED, from the EKF origin: `frame`), velocity, attitude and body rates of `kin`."""
     mav = link.mav
     boot_ms = int(t * 1000) & 0xFFFFFFFF
     n, e, d = kin.position_ned
@@ -75,17 +75,20 @@ def publish_streams(link: Link, t: float, vs: VehicleState, kin: VehicleState, h
         mav.attitude_send(boot_ms, kin.roll, kin.pitch, kin.yaw, p, q, r)
     if link.due("LOCAL_POSITION_NED", t):
         mav.local_position_ned_send(boot_ms, n, e, d, vn, ve, vd)
-    lat, lon, alt = ned_to_geodetic(home, n, e, d)
+    lat, lon, alt = frame.geodetic((n, e, d))
+    above_home = frame.relative_alt(d)
     if link.due("GLOBAL_POSITION_INT", t):
         hdg = int(math.degrees(kin.yaw) % 360.0 * 100)
         mav.global_position_int_send(
-            boot_ms, int(lat * 1e7), int(lon * 1e7), int(alt * 1000), int(-d * 1000),
+            boot_ms, int(lat * 1e7), int(lon * 1e7), int(alt * 1000), int(above_home * 1000),
             int(vn * 100), int(ve * 100), int(vd * 100), hdg,
         )
     if link.due("GPS_RAW_INT", t):
         speed = int(math.hypot(vn, ve) * 100)
         mav.gps_raw_int_send(int(t * 1e6), 3, int(lat * 1e7), int(lon * 1e7), int(alt * 1000), 70, 100, speed, 65535, 14)
     if link.due("ALTITUDE", t):
-        mav.altitude_send(int(t * 1e6), alt, alt, -d, -d, -d, float("nan"))
+        mav.altitude_send(int(t * 1e6), alt, alt, -d, above_home, above_home, float("nan"))
     if link.due("HOME_POSITION", t):
-        send_home(link, t, home)
+        send_home(link, t, frame)
+    if link.due("GPS_GLOBAL_ORIGIN", t):
+        send_global_origin(link, t, frame)

@@ -39,10 +39,11 @@ class _Stop(Exception):
     pass
 
 
-def kinematics_of(world, home_ned: np.ndarray) -> VehicleState:
-    """The pose the served vehicle reports: the truth, from home (world NED), with its body rates."""
+def kinematics_of(world) -> VehicleState:
+    """The pose the served vehicle has: the truth (world NED), with its body rates; the server puts
+    it in PX4's local frame (from the EKF origin)."""
     tr = world.truth()
-    n, e, d = (tr.pos_ned - home_ned).tolist()
+    n, e, d = tr.pos_ned.tolist()
     r, p, y = tr.euler
     return VehicleState(roll=r, pitch=p, yaw=y, velocity_ned=tuple(float(v) for v in tr.vel_ned), position_ned=(n, e, d),
                         body_rates_frd=tuple(float(v) for v in tr.omega_frd))
@@ -58,6 +59,7 @@ def serve(
     world_factory: Callable | None = None,
     px4_params: dict[str, float] | None = None,
     arm_refusal: str | None = None,
+    ekf_origin_offset_ned: tuple[float, float, float] = (0.0, 0.0, 0.0),
 ) -> dict:
     """Run the scenario in real time as a MAVLink vehicle until it ends; return the summary.
 
@@ -82,13 +84,7 @@ def serve(
         for name, value in (px4_params or {}).items():  # checked by parse_px4_params
             ap.px4.set(name, value)
         ap.arm_refusal = arm_refusal
-    home = world.truth().pos_ned.copy()
-
-    def home_now() -> np.ndarray:
-        h = getattr(ap, "home", None)
-        return np.asarray(h, dtype=float) if ap.state().armed and h is not None else home
-
-    server = MavlinkServer(ap, lambda: kinematics_of(world, home_now()), link, gcs)
+    server = MavlinkServer(ap, lambda: kinematics_of(world), link, gcs, ekf_origin_offset_ned=ekf_origin_offset_ned)
     camera = None
     try:
         camera = CameraStreamServer(camera_url) if camera_url else None
@@ -217,6 +213,19 @@ def parse_px4_params(items: list[str]) -> dict[str, float]:
         if not sep:
             raise UserError(f"--px4-param {item!r}: not NAME=VALUE")
     return out
+
+
+def parse_ekf_origin(text: str | None) -> tuple[float, float, float]:
+    """`--ekf-origin N,E,D` (metres, each within 10 km) -> the offset; one-line UserError otherwise."""
+    if text is None:
+        return (0.0, 0.0, 0.0)
+    try:
+        vals = tuple(float(v) for v in text.split(","))
+    except ValueError:
+        vals = ()
+    if len(vals) != 3 or not all(abs(v) <= 10_000.0 for v in vals):  # NaN fails the bound too
+        raise UserError(f"--ekf-origin {text!r}: expected N,E,D in metres (three finite numbers within 10 km)")
+    return vals
 
 
 def _main_thread() -> bool:
