@@ -2,7 +2,8 @@
 
 world NED; body FRD (ZYX Euler angles roll, pitch, yaw of body in world); heading frame: level,
 x forward along a yaw, y right (a vehicle's or the deck's); camera OpenCV (x right, y down, z
-out of the lens), mounted nadir on a gimbal that turns with the vehicle's heading.
+out of the lens), mounted nadir on a gimbal that turns with the vehicle's heading; geodetic
+(latitude, longitude deg, AMSL m) <-> NED metres from an origin (PX4's EKF origin).
 """
 
 from __future__ import annotations
@@ -64,3 +65,23 @@ LEVEL_FROM_CAMERA = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]
 def nadir_camera_rotation(yaw: float) -> np.ndarray:
     """R_world_from_camera of the nadir gimbal camera on a vehicle heading `yaw` (world NED)."""
     return yaw_matrix(yaw) @ LEVEL_FROM_CAMERA
+
+
+EARTH_RADIUS_M = 6378137.0
+
+
+def ned_to_geodetic(origin: tuple[float, float, float], n: float, e: float, d: float) -> tuple[float, float, float]:
+    """NED metres from `origin` (lat deg, lon deg, AMSL m) -> (lat deg, lon deg, AMSL m), flat earth
+    (PX4's MapProjection is azimuthal equidistant; the two differ by millimetres over a kilometre)."""
+    lat0, lon0, alt0 = origin
+    lat = lat0 + math.degrees(n / EARTH_RADIUS_M)
+    lon = lon0 + math.degrees(e / (EARTH_RADIUS_M * math.cos(math.radians(lat0))))
+    return lat, lon, alt0 - d
+
+
+def geodetic_to_ned(origin: tuple[float, float, float], lat: float, lon: float, alt: float) -> tuple[float, float, float]:
+    """The inverse of `ned_to_geodetic`: NED metres of (lat deg, lon deg, AMSL m) from `origin`."""
+    lat0, lon0, alt0 = origin
+    n = math.radians(lat - lat0) * EARTH_RADIUS_M
+    e = math.radians(lon - lon0) * EARTH_RADIUS_M * math.cos(math.radians(lat0))
+    return n, e, alt0 - alt

@@ -31,6 +31,8 @@ def fly(
     camera_limit: float = typer.Option(1.0, "--watchdog-camera-limit", help="Camera stall limit, s."),
     set_failsafe: str = typer.Option(None, "--set-failsafe", help="Let fly set PX4's offboard-loss action (COM_OBL_RC_ACT) "
                                      "to hold or land for the flight, and put it back after."),
+    target_hint: str = typer.Option(None, "--target-hint", metavar="URL", help="Listen at udpin://HOST:PORT for the "
+                                    "rover's own position (GLOBAL_POSITION_INT or FOLLOW_TARGET), given to the pilot."),
 ) -> None:
     """Fly the landing on PX4 (arm, take off to 8 m, hold, track the board in offboard attitude, land)."""
     from tagland.config import validate
@@ -44,6 +46,7 @@ def fly(
         "camera_timeout_s": camera_timeout, "max_duration_s": max_duration, "on_interrupt": on_interrupt,
         "landing_target_only": landing_target_only, "landing_target_frame": landing_target_frame,
         "watchdog": {"pilot_limit_s": pilot_limit, "camera_limit_s": camera_limit}, "set_failsafe": set_failsafe,
+        "target_hint": target_hint,
     }, "fly")
     try:
         summary = run(cfg)

@@ -17,6 +17,7 @@ camera opens and yields a frame -> an autopilot answers and streams telemetry. T
 from __future__ import annotations
 
 import asyncio
+import math
 import sys
 import time
 from collections.abc import Callable
@@ -77,13 +78,21 @@ async def fly_async(cfg: FlyConfig, pilot_factory=None, say=None) -> dict:
 
     say = say or (lambda s: print(s, file=sys.stderr, flush=True))
     check_connect_url(cfg.connect)
+    if cfg.target_hint is not None:
+        from tagland.companion.target_hint import parse_hint_url
+
+        parse_hint_url(cfg.target_hint)
     out = check_out_dir(cfg.out) if cfg.out is not None else None
     camera, board = _vision_setup(cfg)
     quiet_mavsdk_logs(lambda level, text: None)
     source = CameraSource.open(cfg.camera, timeout_s=cfg.camera_timeout_s)
-    link = setup = None
+    link = setup = hints = None
     tmp = None
     try:
+        if cfg.target_hint is not None and not cfg.landing_target_only:
+            from tagland.companion.target_hint import TargetHintSource
+
+            hints = TargetHintSource(cfg.target_hint)  # cannot listen: one line, nothing armed
         first = source.latest()
         camera = _fit_camera(camera, cfg, first.image.shape[1], first.image.shape[0])
         link = await MavsdkLink.connect(cfg.connect, timeout_s=cfg.connect_timeout_s)
@@ -96,13 +105,15 @@ async def fly_async(cfg: FlyConfig, pilot_factory=None, say=None) -> dict:
             summary = await run_landing_target(cfg, link, source, camera, board, say)
         else:
             setup = await read_and_check(link.param, cfg.set_failsafe, say)  # UserError before anything is armed
+            if hints is not None:
+                await _hint_origin(link, hints, cfg, say)
             if out is not None:
                 tmp = make_staging_dir(out)
             td = setup.touchdown_thrust()
             pilot = pilot_factory(cfg, td) if pilot_factory else _pilot_for(cfg, td)
             from tagland.companion.fly_loop import FlightLoop
 
-            loop = FlightLoop(cfg, link, source, camera, board, pilot, tmp, say, setup)
+            loop = FlightLoop(cfg, link, source, camera, board, pilot, tmp, say, setup, hints)
             try:
                 summary = await loop.run()
             finally:
@@ -131,9 +142,26 @@ async def fly_async(cfg: FlyConfig, pilot_factory=None, say=None) -> dict:
             await restore(link.param, setup, link.connected)
         if link is not None:
             await link.close()
+        if hints is not None:
+            hints.close()
         source.close()
         if tmp is not None:  # the flight stopped: keep what was logged, under the requested name
             _salvage(tmp, out)
+
+
+async def _hint_origin(link, hints, cfg: FlyConfig, say) -> None:
+    """The vehicle's EKF origin (GPS_GLOBAL_ORIGIN) for the rover's reports; none: one line, nothing armed."""
+    try:
+        o = await asyncio.wait_for(link.telemetry.get_gps_global_origin(), 5.0)
+        origin = (float(o.latitude_deg), float(o.longitude_deg), float(o.altitude_m))
+    except Exception:  # noqa: BLE001 (TelemetryError, timeout)
+        origin = None
+    if origin is None or not all(map(math.isfinite, origin)):
+        raise UserError(f"--target-hint {cfg.target_hint}: the vehicle gave no GPS_GLOBAL_ORIGIN (its EKF has no "
+                        "global origin), so the rover's position cannot be put in its local frame")
+    hints.set_origin(*origin)
+    say(f"tagland fly: rover position hints on {cfg.target_hint}, EKF origin {origin[0]:.7f}, {origin[1]:.7f}, "
+        f"{origin[2]:.1f} m")
 
 
 def _salvage(tmp: Path, out: Path) -> None:

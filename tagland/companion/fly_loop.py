@@ -39,8 +39,10 @@ ERROR_OUTCOMES = {Outcome.TIMEOUT, Outcome.WATCHDOG, Outcome.LINK_LOST, Outcome.
 
 
 class FlightLoop:
-    def __init__(self, cfg, link, source, camera, board, pilot, log_dir: Path | None, say, setup=None) -> None:
+    def __init__(self, cfg, link, source, camera, board, pilot, log_dir: Path | None, say, setup=None,
+                 hints=None) -> None:
         self.cfg, self.link, self.pilot, self.say = cfg, link, pilot, say
+        self.hints = hints  # companion/target_hint.TargetHintSource: the rover's own position, if given
         self.setup = setup  # companion/px4_setup.Px4Setup: the vehicle's parameters
         self.t0 = time.monotonic()
         self.watchdog = Watchdog(cfg.watchdog, link.level_now, link.hold_now, link.lock_out, lambda: link.last_attitude)
@@ -166,7 +168,8 @@ class FlightLoop:
         return min(states, key=lambda s: abs(s.time_s - t))
 
     def _observe(self, vs, history):
-        return dataclasses.replace(self.vision.observation(vs), vehicle_history=history)
+        hint = self.hints.latest(self.t0) if self.hints is not None else None
+        return dataclasses.replace(self.vision.observation(vs), vehicle_history=history, target_hint=hint)
 
     async def _apply(self, sp):
         act = self.core.disarm_request  # the touchdown guard's (flight/core.py)
@@ -234,6 +237,7 @@ class FlightLoop:
                 "detect_ms_max": round(1000 * v.detect_max_s, 2),
                 "max_frame_gap_s": round(v.max_frame_gap_s, 4),
                 "hover_thrust_from_vehicle": self.hover_from_vehicle,
+                "target_hint": self.hints.report() if self.hints is not None else None,
                 "statustext": [(round(m - self.t0, 3), sev, text) for m, sev, text in self.link.feedback.statustexts[-50:]],
                 "watchdog": None if trip is None else {
                     "reason": trip.reason, "action": trip.action,

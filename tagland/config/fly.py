@@ -57,6 +57,10 @@ class FlyConfig(StrictModel):
     landing_target_frame: Literal["px4", "ardupilot"] = Field(
         "px4", description="'px4' = MAV_FRAME_LOCAL_NED x/y/z; 'ardupilot' = MAV_FRAME_BODY_FRD angles + distance."
     )
+    target_hint: str | None = Field(
+        None, description="udpin://HOST:PORT where the rover sends its own position (MAVLink GLOBAL_POSITION_INT or "
+        "FOLLOW_TARGET); put into the vehicle's local frame through its EKF origin (companion/target_hint.py)."
+    )
     watchdog: WatchdogConfig = WatchdogConfig()
 
     @field_validator("controller")

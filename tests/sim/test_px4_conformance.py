@@ -276,7 +276,7 @@ def test_local_position_is_from_the_ekf_origin_and_home_is_set_at_arming():
     LOCAL_POSITION_NED is NED from it, not from home. Home follows the vehicle while it is disarmed
     on the ground and is set at arming (`HomePosition::update`); HOME_POSITION carries its x, y, z in
     the local frame, GLOBAL_POSITION_INT's relative_alt is the height above home."""
-    from tagland.sim.mavlink.local_frame import geodetic_to_ned
+    from tagland.frames import geodetic_to_ned
     from tests.companion.fake_vehicle import ServedFake, free_udp_port
     from tests.companion.gcs_listener import GcsListener
 

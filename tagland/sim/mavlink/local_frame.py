@@ -21,27 +21,9 @@ zero at take-off, and `tagland fly` must only use relative geometry in it.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
-EARTH_RADIUS_M = 6378137.0
-
-
-def ned_to_geodetic(origin: tuple[float, float, float], n: float, e: float, d: float) -> tuple[float, float, float]:
-    """Flat-earth NED offset from `origin` (lat deg, lon deg, AMSL m) -> (lat deg, lon deg, AMSL m)."""
-    lat0, lon0, alt0 = origin
-    lat = lat0 + math.degrees(n / EARTH_RADIUS_M)
-    lon = lon0 + math.degrees(e / (EARTH_RADIUS_M * math.cos(math.radians(lat0))))
-    return lat, lon, alt0 - d
-
-
-def geodetic_to_ned(origin: tuple[float, float, float], lat: float, lon: float, alt: float) -> tuple[float, float, float]:
-    """The inverse of `ned_to_geodetic`: NED metres of (lat, lon, AMSL alt) from `origin`."""
-    lat0, lon0, alt0 = origin
-    n = math.radians(lat - lat0) * EARTH_RADIUS_M
-    e = math.radians(lon - lon0) * EARTH_RADIUS_M * math.cos(math.radians(lat0))
-    return n, e, alt0 - alt
-
+from tagland.frames import ned_to_geodetic
 
 @dataclass
 class LocalFrame:
