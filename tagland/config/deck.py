@@ -111,6 +111,14 @@ class DeckLawConfig(StrictModel):
     deck_half_length_m: float = Field(1.5, gt=0.0, le=20.0, description="The deck (board) half length, m.")
     commit_margin_m: float = Field(0.25, ge=0.0, le=10.0, description="Commit when the predicted touchdown point "
                                    "(+ 2 sigma) lies this far inside the deck's edges, m.")
+    commit_radius_m: float = Field(0.3, gt=0.0, le=20.0, description="... and (+ 2 sigma) within this of the "
+                                   "deck centre, m (the along-deck margin alone let it commit 1 m off).")
+    commit_max_tilt_deg: float = Field(15.0, gt=0.0, le=60.0, description="... and only while the vehicle leans "
+                                       "less than this: a gust leaning it waits for a lull, deg.")
+    final_abort_offset_m: float = Field(0.5, gt=0.0, le=20.0, description="Committed, the predicted touchdown "
+                                        "this far from the centre above go_around_final_min_m: go around, m.")
+    final_correction_tilt_deg: float = Field(8.0, ge=0.0, le=60.0, description="Committed, the tilt is clamped to "
+                                             "what keeping pace needs plus this (never past the touchdown tilt), deg.")
     commit_wait_s: float = Field(4.0, gt=0.0, le=60.0, description="Below the final height without a commit this "
                                  "long: go around, s.")
     go_around_below_m: float = Field(3.0, gt=0.0, le=50.0, description="Go-arounds are judged below this height, m.")
@@ -124,11 +132,16 @@ class DeckLawConfig(StrictModel):
                                    "tilt this long: decline (abort), s.")
     decline_hold_m: float = Field(3.0, gt=0.0, le=50.0, description="... and meanwhile hold at least this high, m.")
     yaw_align: bool = Field(True, description="Align the yaw with the deck's heading (skids along the deck).")
+    yaw_step_max_deg: float = Field(20.0, gt=0.0, le=180.0, description="The yaw setpoint leads the vehicle's yaw "
+                                    "by at most this (the tilt is sent in the setpoint's frame), deg.")
+    chase_s: float = Field(15.0, ge=0.0, le=300.0, description="A lost deck is chased along its prediction this "
+                           "long (after coast and the lost grace) before the search pattern, s.")
     search_pattern: bool = Field(True, description="Without a target: fly an expanding square (else HOLD).")
     search_radius_m: float = Field(40.0, gt=0.0, le=1000.0, description="The pattern stays within this of its start.")
     search_speed_m_s: float = Field(4.0, gt=0.0, le=20.0, description="Search ground speed, m/s.")
     search_overlap: float = Field(0.8, gt=0.0, le=1.0, description="Leg spacing = this x the camera footprint's "
                                   "short side at the search altitude.")
-    search_max_tilt_deg: float = Field(25.0, gt=0.0, lt=60.0, description="Tilt limit while searching or homing.")
+    search_max_tilt_deg: float = Field(35.0, gt=0.0, lt=60.0, description="Tilt limit while searching or homing "
+                                     "(hovering in 5 m/s of wind and a gust takes ~30 deg).")
     hint_sigma_m: float = Field(3.0, gt=0.0, le=100.0, description="Position sigma of a rover's GNSS hint, m.")
     hint_sigma_m_s: float = Field(0.5, gt=0.0, le=100.0, description="Velocity sigma of the hint, m/s.")

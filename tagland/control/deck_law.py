@@ -21,8 +21,8 @@ sigmas lies within r = gate_radius + gate_radius_per_m x h, none beyond 2 r. Ver
   `reapproach_height_m` while following, then approaches again;
 - decline when keeping pace asks for more than the touchdown tilt for `decline_after_s` (meanwhile
   it holds at least `decline_hold_m` up): an abort, never a crash.
-Search without a target: the deck's prediction while it is recent, else an expanding square whose
-legs are the camera footprint apart (tagland.control.search). Pure: only the Observation is used.
+Search without a target: chase the deck's prediction for `chase_s` (a rover that drove out of view),
+then an expanding square from there whose legs are the camera footprint apart (tagland.control.search). Pure: only the Observation is used.
 """
 
 from __future__ import annotations
@@ -65,6 +65,7 @@ class DeckLaw:
         self._focal: float | None = None
         self._integral = (0.0, 0.0)  # m s, along and across the deck's heading
         self._int_t: float | None = None
+        self._chasing = False  # searching along the deck's prediction
 
     # ---- inputs ----------------------------------------------------------------------------
 
@@ -132,10 +133,10 @@ class DeckLaw:
                                   f"touches down with {self.tilt_limit_deg:.0f} deg")
             elif (why := self._go_around_reason(g, t)) is not None:
                 out["go_around"] = why
-            elif low and (why := self._commit_reason(g)) is not None:
+            elif low and (why := self._commit_reason(g, veh)) is not None:
                 out["final_trigger"] = why
         elif state is State.FINAL and g["h"] > d.go_around_final_min_m:
-            out["go_around"] = self._go_around_reason(g, t)
+            out["go_around"] = self._go_around_reason(g, t) or self._final_off_reason(g)
         elif state is State.GO_AROUND and g["h"] >= d.reapproach_height_m - 0.3 and g["dist"] < g["r_ok"]:
             out["resume"] = f"at {g['h']:.1f} m, {g['dist']:.2f} m from the deck centre"
         return Verdicts(**out)
@@ -155,21 +156,37 @@ class DeckLaw:
             return f"no safe touchdown predicted for {d.commit_wait_s:g} s"
         return None
 
-    def _commit_reason(self, g: dict) -> str | None:
+    def _touchdown_point(self, g: dict) -> tuple[float, float]:
+        """(along, across) the deck's heading, m: the deck centre relative to the vehicle at the predicted touchdown."""
+        t_td = min(g["h"] / max(self.config.descent.fast_rate_m_s, 0.1), 0.5)
+        pn, pe = g["e"][0] + g["v_rel"][0] * t_td, g["e"][1] + g["v_rel"][1] * t_td
+        return ned_to_heading(pn, pe, g["est"].heading_rad)
+
+    def _commit_reason(self, g: dict, veh) -> str | None:
         d = self.config.deck
         if g["age"] > d.fresh_s or g["need"] > self.tilt_limit_deg:
             return None
-        est = g["est"]
-        t_td = min(g["h"] / max(self.config.descent.fast_rate_m_s, 0.1), 0.5)
-        pn, pe = g["e"][0] + g["v_rel"][0] * t_td, g["e"][1] + g["v_rel"][1] * t_td  # deck centre - vehicle then
-        along, across = ned_to_heading(pn, pe, est.heading_rad)
+        tilt = _tilt_deg(veh)
+        if tilt > d.commit_max_tilt_deg:
+            return None  # a gust (or a correction) leans the vehicle: wait for a lull
+        along, across = self._touchdown_point(g)
         k = 2.0 * g["sigma"]
         if abs(across) + k > d.deck_half_width_m - d.commit_margin_m:
             return None
         if abs(along) + k > d.deck_half_length_m - d.commit_margin_m:
             return None
+        if math.hypot(along, across) + k > d.commit_radius_m:
+            return None
         return (f"height {g['h']:.2f} m, touchdown predicted {math.hypot(along, across):.2f} m from the deck "
-                f"centre, {g['need']:.0f} deg to keep pace")
+                f"centre, tilt {tilt:.0f} deg, {g['need']:.0f} deg to keep pace")
+
+    def _final_off_reason(self, g: dict) -> str | None:
+        """Committed, but the predicted touchdown drifted off: climb away while there is height to."""
+        along, across = self._touchdown_point(g)
+        off = math.hypot(along, across)
+        if g["age"] <= self.config.deck.coast_s and off > self.config.deck.final_abort_offset_m:
+            return f"the touchdown drifted {off:.2f} m from the deck centre in the final approach"
+        return None
 
     def entered(self, state, before, veh, t: float) -> None:
         if state is State.TRACK and before is State.SEARCH:
@@ -195,10 +212,10 @@ class DeckLaw:
         ia, ix = self._integral
         return heading_to_ned(c.ki_per_s3 * ia, c.ki_per_s3 * ix, est.heading_rad)
 
-    def _pursue(self, g: dict, veh, max_tilt_deg: float, integrate: bool = True) -> tuple[float, float]:
-        """(pitch_deg, roll_deg) that follows the deck."""
+    def _pursue(self, g: dict, veh, max_tilt_deg: float, yaw: float, integrate: bool = True) -> tuple[float, float]:
+        """(pitch_deg, roll_deg) that follows the deck, in the heading frame of the yaw setpoint `yaw` sent with it."""
         c = self.config.deck
-        est, yaw = g["est"], g["pose"].yaw
+        est = g["est"]
         i_n, i_e = self._integrate(g, self._t) if integrate else (0.0, 0.0)
         w = est.turn_rate_rad_s
         ca, sa = math.cos(w * c.lead_s), math.sin(w * c.lead_s)
@@ -212,10 +229,18 @@ class DeckLaw:
         a_e = k * vde + self.drag.b[1] + ae + pe + c.kd_per_s * g["v_rel"][1] + i_e
         return _tilt(a_n, a_e, yaw, max_tilt_deg)
 
-    def _yaw(self, g: dict) -> float | None:
+    def _yaw(self, g: dict) -> float:
+        """The yaw setpoint: towards the deck's heading, at most `yaw_step_max_deg` ahead of the vehicle's yaw.
+
+        The autopilot tilts in the frame of the yaw it is sent: a setpoint far from the vehicle's yaw
+        (150 deg at an acquisition) would carry the tilt round with the turn, off towards nowhere.
+        """
+        yaw = g["pose"].yaw
         if not self.config.deck.yaw_align or g["est"].covariance[4, 4] > 0.2 ** 2:
-            return None
-        return g["est"].heading_rad
+            return yaw
+        step = math.radians(self.config.deck.yaw_step_max_deg)
+        turn = (g["est"].heading_rad - yaw + math.pi) % (2.0 * math.pi) - math.pi
+        return yaw + min(max(turn, -step), step)
 
     def _rate(self, g: dict) -> float:
         d, desc = self.config.deck, self.config.descent
@@ -235,31 +260,38 @@ class DeckLaw:
         g = self._g
         if g is None or g["age"] > self.config.deck.coast_s:
             return Steer(0.0, 0.0, 0.0)
-        pitch, roll = self._pursue(g, veh, self.config.grid.max_tilt_deg)
-        return Steer(pitch, roll, self._rate(g), self._yaw(g))
+        yaw = self._yaw(g)
+        pitch, roll = self._pursue(g, veh, self.config.grid.max_tilt_deg, yaw)
+        return Steer(pitch, roll, self._rate(g), yaw)
 
     def final(self, t: float, veh, age: float | None, height_m: float | None) -> Steer:
         g = self._g
         if g is None:
             return Steer(0.0, 0.0, self.config.deck.fast_rate_m_s)
-        # committed: never lean more than the airframe touches down with (the body would meet the deck first)
-        pitch, roll = self._pursue(g, veh, min(self.config.grid.max_tilt_deg, self.tilt_limit_deg))
-        return Steer(pitch, roll, self.config.deck.fast_rate_m_s, self._yaw(g))
+        # committed: never lean more than the airframe touches down with (the body would meet the deck first),
+        # nor more than keeping pace needs plus a correction: a skid meeting the deck at a steep lean tips it
+        d = self.config.deck
+        lim = min(self.config.grid.max_tilt_deg, self.tilt_limit_deg, g["need"] + d.final_correction_tilt_deg)
+        yaw = self._yaw(g)
+        pitch, roll = self._pursue(g, veh, lim, yaw)
+        return Steer(pitch, roll, self.config.deck.fast_rate_m_s, yaw)
 
     def go_around(self, t: float, veh) -> Steer:
         g = self._g
         if g is None:
             return Steer(0.0, 0.0, -self.config.thrust.climb_rate_m_s)
-        pitch, roll = self._pursue(g, veh, self.config.grid.max_tilt_deg)
+        yaw = self._yaw(g)
+        pitch, roll = self._pursue(g, veh, self.config.grid.max_tilt_deg, yaw)
         climb = g["h"] < self.config.deck.reapproach_height_m
-        return Steer(pitch, roll, -self.config.thrust.climb_rate_m_s if climb else 0.0, self._yaw(g))
+        return Steer(pitch, roll, -self.config.thrust.climb_rate_m_s if climb else 0.0, yaw)
 
     def lost(self, t: float, veh) -> Steer | None:
         g = self._g
         if g is None or g["age"] > self.config.deck.coast_s + self.config.mission.lost_grace_s:
             return None
-        pitch, roll = self._pursue(g, veh, self.config.deck.search_max_tilt_deg, integrate=False)  # coast
-        return Steer(pitch, roll, 0.0)
+        yaw = g["pose"].yaw
+        pitch, roll = self._pursue(g, veh, self.config.deck.search_max_tilt_deg, yaw, integrate=False)  # coast
+        return Steer(pitch, roll, 0.0, yaw)
 
     def search(self, t: float, veh) -> Steer | None:
         pose = self.tracker.vehicle_now(t)
@@ -267,9 +299,13 @@ class DeckLaw:
             return None
         c = self.config
         g = self._g
-        if g is not None and g["age"] <= c.deck.coast_s + c.mission.lost_grace_s + 5.0:
-            target = g["est"].position_ned[:2]  # where the deck should be now: look there first
+        if g is not None and g["age"] <= c.deck.coast_s + c.mission.lost_grace_s + c.deck.chase_s:
+            target = g["est"].position_ned[:2]  # where the deck should be now: chase it there first
+            self._chasing = True
         elif c.deck.search_pattern:
+            if self._chasing:  # the chase found nothing: the square starts where the deck should have been
+                self.search_pattern.restart(None)
+                self._chasing = False
             target = self.search_pattern.waypoint(pose, c.mission.takeoff_altitude_m, self._focal, self._size)
         else:
             return None
@@ -286,6 +322,10 @@ class DeckLaw:
             return LandSetpoint()
         return steer_to(self._home[:2], pose, veh, self.drag, c, c.mission.takeoff_altitude_m)
 
+    def deck_turn_rate(self, t: float) -> float | None:
+        g = self._g
+        return None if g is None or g["age"] > self.config.deck.coast_s else float(g["est"].turn_rate_rad_s)
+
     def status(self, active: bool) -> LawStatus:
         g = self._g
         lat = self.tracker.latency.estimate_s if self.config.estimator.latency == "estimate" else None
@@ -296,6 +336,11 @@ class DeckLaw:
 
 def _down(dz: float) -> np.ndarray:
     return np.array([0.0, 0.0, dz])
+
+
+def _tilt_deg(veh) -> float:
+    """The vehicle's tilt from level, deg (roll and pitch in rad)."""
+    return math.degrees(math.acos(min(max(math.cos(veh.roll) * math.cos(veh.pitch), -1.0), 1.0)))
 
 
 def _schedule(c, h: float) -> float:

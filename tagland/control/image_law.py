@@ -172,6 +172,9 @@ class ImageLaw:
     def home(self, t: float, veh):
         return None
 
+    def deck_turn_rate(self, t: float) -> float | None:
+        return None  # the image laws keep no deck estimate
+
     def status(self, active: bool) -> LawStatus:
         tgt = self._target
         if not active or tgt is None:

@@ -80,5 +80,8 @@ class Law(Protocol):
     def contact_height(self) -> tuple[float, float] | None:
         """(height above the deck m, its time) to refresh the contact detector with; None: nothing new."""
 
+    def deck_turn_rate(self, t: float) -> float | None:
+        """The deck's turn rate (rad/s, world NED yaw) for the touchdown yaw; None: not known (follow the vehicle's)."""
+
     def status(self, active: bool) -> LawStatus: ...
 

@@ -123,6 +123,8 @@ class Pilot:
     def _enter(self, state: State, before: State, veh, t: float) -> None:
         if state is State.TRACK and self._yaw_ref is None and self.config.grid.yaw == "hold":
             self._yaw_ref = veh.yaw
+        if state is State.TOUCHDOWN:
+            self.yaw_follow.reset()  # anchored at this contact
         self.law.entered(state, before, veh, t)
         if state is State.SEARCH:
             self._climbing = before is State.LOST
@@ -178,7 +180,7 @@ class Pilot:
             return self._steer(self.law.go_around(t, veh), veh, t)
         if state is State.TOUCHDOWN:  # on the deck: level, minimum thrust, let the land detector work
             follow = c.mission.touchdown_yaw == "follow" and veh.yaw is not None
-            yaw = self.yaw_follow.setpoint(t, veh.yaw) if follow else self._yaw(veh)
+            yaw = self.yaw_follow.setpoint(t, veh.yaw, self.law.deck_turn_rate(t)) if follow else self._yaw(veh)
             return AttitudeSetpoint(roll=0.0, pitch=0.0, yaw=yaw, thrust=c.thrust.min_thrust)
         if state is State.LOST:
             steer = self.law.lost(t, veh)

@@ -69,7 +69,7 @@ class SearchPattern:
 
 
 def steer_to(target_ne, pose, veh, drag, cfg: PilotConfig, altitude_m: float) -> Steer:
-    """Fly to a point (world NE) at the search altitude; yaw: the pilot's rule."""
+    """Fly to a point (world NE) at the search altitude, holding the vehicle's yaw (the frame of the tilt)."""
     d = cfg.deck
     to = np.asarray(target_ne, dtype=float)[:2] - pose.position_ned[:2]
     vn_des, ve_des = _clamp_norm(_K_POS * to[0], _K_POS * to[1], d.search_speed_m_s)
@@ -80,4 +80,4 @@ def steer_to(target_ne, pose, veh, drag, cfg: PilotConfig, altitude_m: float) ->
     af, ar = _clamp_norm(af, ar, G * math.tan(math.radians(d.search_max_tilt_deg)))
     alt = veh.altitude_m if veh.altitude_m is not None else altitude_m
     rate = min(max(_K_ALT * (alt - altitude_m), -cfg.thrust.climb_rate_m_s), 1.0)
-    return Steer(-math.degrees(math.atan(af / G)), math.degrees(math.atan(ar / G)), rate)
+    return Steer(-math.degrees(math.atan(af / G)), math.degrees(math.atan(ar / G)), rate, pose.yaw)

@@ -1,0 +1,55 @@
+"""The deck law's commit rule: only near the deck centre, on a fresh estimate, and not while a gust leans the vehicle;
+committed, a touchdown that drifts off goes around, and the tilt stays near what keeping pace needs."""
+
+from __future__ import annotations
+
+import math
+from types import SimpleNamespace
+
+import numpy as np
+
+from tagland.config.pilot import pilot_config
+from tagland.control.deck_law import DeckLaw
+
+
+def _g(e=(0.0, 0.0), v_rel=(0.0, 0.0), h=0.9, sigma=0.03, need=5.0, age=0.1):
+    est = SimpleNamespace(heading_rad=0.3, covariance=np.zeros((8, 8)))
+    return dict(est=est, e=e, v_rel=v_rel, h=h, sigma=sigma, need=need, age=age)
+
+
+def _veh(roll_deg=0.0, pitch_deg=0.0):
+    return SimpleNamespace(roll=math.radians(roll_deg), pitch=math.radians(pitch_deg))
+
+
+def _law():
+    return DeckLaw(pilot_config("deck", None, None))
+
+
+def test_commits_over_the_centre_level_and_fresh():
+    assert _law()._commit_reason(_g(), _veh()) is not None
+
+
+def test_no_commit_while_a_gust_leans_the_vehicle():
+    law = _law()
+    lim = law.config.deck.commit_max_tilt_deg
+    assert law._commit_reason(_g(), _veh(roll_deg=lim - 2)) is not None
+    assert law._commit_reason(_g(), _veh(roll_deg=lim + 2)) is None
+    assert law._commit_reason(_g(), _veh(roll_deg=0.8 * lim, pitch_deg=0.8 * lim)) is None  # the tilt, not each axis
+
+
+def test_no_commit_far_along_the_deck_nor_on_a_stale_or_steep_deck():
+    law = _law()
+    heading = 0.3
+    along = 0.8  # inside the deck's length, outside the commit radius
+    assert law._commit_reason(_g(e=(along * math.cos(heading), along * math.sin(heading))), _veh()) is None
+    assert law._commit_reason(_g(age=5.0), _veh()) is None
+    assert law._commit_reason(_g(need=law.tilt_limit_deg + 1), _veh()) is None
+    # closing at 1 m/s towards a point 0.8 m ahead: the predicted touchdown (0.5 s on) is near the centre
+    assert law._commit_reason(_g(e=(0.8 * math.cos(heading), 0.8 * math.sin(heading)),
+                                 v_rel=(-1.6 * math.cos(heading), -1.6 * math.sin(heading))), _veh()) is not None
+
+
+def test_final_goes_around_when_the_touchdown_drifts_off():
+    law = _law()
+    assert law._final_off_reason(_g()) is None
+    assert law._final_off_reason(_g(e=(0.0, law.config.deck.final_abort_offset_m + 0.1))) is not None

@@ -1,0 +1,63 @@
+"""The deck law's yaw: a turn towards the deck's heading in bounded steps, the tilt in the setpoint's frame,
+and a touchdown yaw that turns with the deck's estimated rate instead of chasing the vehicle's own."""
+
+from __future__ import annotations
+
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from tagland.config.pilot import pilot_config
+from tagland.control.deck_law import DeckLaw, _tilt
+from tagland.control.pursuit import G
+from tagland.control.touchdown import YawFollower
+from tagland.frames import heading_to_ned
+
+
+def _g(vehicle_yaw: float, deck_heading: float, heading_var: float = 0.01):
+    cov = np.zeros((8, 8))
+    cov[4, 4] = heading_var
+    return dict(pose=SimpleNamespace(yaw=vehicle_yaw), est=SimpleNamespace(heading_rad=deck_heading, covariance=cov))
+
+
+def _wrap(a):
+    return (a + math.pi) % (2 * math.pi) - math.pi
+
+
+@given(st.floats(-math.pi, math.pi), st.floats(-math.pi, math.pi))
+def test_yaw_setpoint_turns_towards_the_deck_by_at_most_the_step(vehicle_yaw, heading):
+    law = DeckLaw(pilot_config("deck", None, None))
+    step = math.radians(law.config.deck.yaw_step_max_deg)
+    sp = law._yaw(_g(vehicle_yaw, heading))
+    lead = _wrap(sp - vehicle_yaw)
+    assert abs(lead) <= step + 1e-9
+    want = _wrap(heading - vehicle_yaw)
+    assert lead == pytest.approx(want if abs(want) <= step else math.copysign(step, want), abs=1e-9)
+
+
+def test_uncertain_heading_holds_the_vehicles_yaw():
+    law = DeckLaw(pilot_config("deck", None, None))
+    assert law._yaw(_g(0.7, -2.0, heading_var=0.5)) == 0.7
+
+
+@pytest.mark.parametrize("yaw", [0.0, 1.0, 2.6, -2.0])
+def test_tilt_points_the_thrust_the_same_way_in_the_world_whatever_the_yaw_frame(yaw):
+    a_n, a_e = 1.5, -2.0  # m/s^2, world NED
+    pitch, roll = _tilt(a_n, a_e, yaw, 40.0)
+    af, ar = -G * math.tan(math.radians(pitch)), G * math.tan(math.radians(roll))  # nose down = forward
+    assert heading_to_ned(af, ar, yaw) == pytest.approx((a_n, a_e), abs=1e-9)
+
+
+def test_touchdown_yaw_turns_with_the_deck_not_with_the_vehicle():
+    f = YawFollower(0.4)
+    first = f.setpoint(10.0, 1.0, deck_rate=0.2)
+    assert first == pytest.approx(1.0 + 0.2 * 0.4)
+    # the vehicle spins (a bounce): the setpoint does not chase it
+    assert f.setpoint(10.1, 1.5, deck_rate=0.2) == pytest.approx(1.0 + 0.2 * 0.5)
+    assert f.setpoint(10.2, 2.5, deck_rate=0.2) == pytest.approx(1.0 + 0.2 * 0.6)
+    f.reset()
+    assert f.setpoint(0.0, -0.3, deck_rate=None) == pytest.approx(-0.3)  # no deck rate: the old rule
