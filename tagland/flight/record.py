@@ -48,12 +48,35 @@ class StepRecord:
     world: Any = None  # tagland.sim.world_effects.WorldRow (lockstep simulator only)
 
 
+def _attitude_setpoint(s: StepRecord) -> AttitudeSetpoint | None:
+    return s.setpoint if isinstance(s.setpoint, AttitudeSetpoint) else None
+
+
+# Where a column reads from: each a part of the StepRecord, None when this path does not know it
+# (then the column is an empty cell). A row fetches each source once.
+SOURCES: dict[str, Callable[[StepRecord], Any]] = {
+    "step": lambda s: s,
+    "truth": lambda s: s.truth,
+    "vehicle": lambda s: s.vehicle,
+    "status": lambda s: s.status,
+    "attitude_setpoint": _attitude_setpoint,
+    "world": lambda s: s.world,
+    "frame": lambda s: None if s.world is None else s.world.frame,
+}
+_SOURCE_NAMES = tuple(SOURCES)
+
+
 @dataclass(frozen=True)
 class Column:
     name: str
     unit: str
     doc: str
-    value: Callable[[StepRecord], Any]  # None: unknown on this path -> empty cell
+    source: str  # a key of SOURCES
+    read: Callable[[Any], Any]  # the value from that source (never None); None: unknown -> empty cell
+
+    def value(self, step: StepRecord) -> Any:
+        src = SOURCES[self.source](step)
+        return None if src is None else self.read(src)
 
 
 def _r(x, nd: int = 4):
@@ -67,36 +90,16 @@ def _deg(x, nd: int = 3):
     return None if x is None else _r(math.degrees(x), nd)
 
 
-def _truth(f: Callable[[Any], Any]) -> Callable[[StepRecord], Any]:
-    return lambda s: None if s.truth is None else f(s.truth)
+def _ned(names: tuple[str, str, str], unit: str, doc: str, source: str, vector: Callable[[Any], Any]) -> tuple[Column, ...]:
+    """The north, east and down columns of one NED vector: `doc` has a {} for the axis."""
+    return tuple(Column(n, unit, doc.format(axis), source, lambda x, i=i: _r(vector(x)[i]))
+                 for i, (n, axis) in enumerate(zip(names, ("north", "east", "down"))))
 
 
-def _vehicle(f: Callable[[VehicleState], Any]) -> Callable[[StepRecord], Any]:
-    return lambda s: None if s.vehicle is None else f(s.vehicle)
-
-
-def _status(f: Callable[[PilotStatus], Any]) -> Callable[[StepRecord], Any]:
-    return lambda s: None if s.status is None else f(s.status)
-
-
-def _attitude(f: Callable[[AttitudeSetpoint], Any]) -> Callable[[StepRecord], Any]:
-    return lambda s: f(s.setpoint) if isinstance(s.setpoint, AttitudeSetpoint) else None
-
-
-def _world(f: Callable[[Any], Any]) -> Callable[[StepRecord], Any]:
-    return lambda s: None if s.world is None else f(s.world)
-
-
-def _frame(f: Callable[[Any], Any]) -> Callable[[StepRecord], Any]:
-    return _world(lambda w: None if w.frame is None else f(w.frame))
-
-
-def _cell(i: int) -> Callable[[StepRecord], Any]:
-    return _status(lambda st: None if st.cell is None else st.cell[i])
-
-
-def _offset(i: int) -> Callable[[StepRecord], Any]:
-    return _truth(lambda tr: _r(tr.offset_in_deck_frame()[i]))
+def _euler(names: tuple[str, str, str], doc: str, source: str, angles: Callable[[Any], tuple]) -> tuple[Column, ...]:
+    """Roll, pitch and yaw columns in degrees: `doc` has a {} for the angle's name."""
+    return tuple(Column(n, "deg", doc.format(axis), source, lambda x, i=i: _deg(angles(x)[i]))
+                 for i, (n, axis) in enumerate(zip(names, ("roll", "pitch", "yaw"))))
 
 
 SETPOINT_KINDS = {"AttitudeSetpoint": "attitude", "HoldSetpoint": "hold", "TakeoffSetpoint": "takeoff",
@@ -112,81 +115,76 @@ def _frame_age(s: StepRecord):
     return None if obs is None or obs.capture_time is None else _r(s.t - obs.capture_time, 3)
 
 
+def _cell(i: int) -> Callable[[PilotStatus], Any]:
+    return lambda st: None if st.cell is None else st.cell[i]
+
+
 COLUMNS: tuple[Column, ...] = (
-    Column("t", "s", "time on the path's clock (simulated, or since the flight started)", lambda s: round(s.t, 4)),
+    Column("t", "s", "time on the path's clock (simulated, or since the flight started)", "step", lambda s: round(s.t, 4)),
     # ground truth of the vehicle (simulator only)
-    Column("n", "m", "vehicle north, truth", _truth(lambda tr: _r(tr.pos_ned[0]))),
-    Column("e", "m", "vehicle east, truth", _truth(lambda tr: _r(tr.pos_ned[1]))),
-    Column("d", "m", "vehicle down, truth", _truth(lambda tr: _r(tr.pos_ned[2]))),
-    Column("vn", "m/s", "vehicle velocity north, truth", _truth(lambda tr: _r(tr.vel_ned[0]))),
-    Column("ve", "m/s", "vehicle velocity east, truth", _truth(lambda tr: _r(tr.vel_ned[1]))),
-    Column("vd", "m/s", "vehicle velocity down, truth", _truth(lambda tr: _r(tr.vel_ned[2]))),
-    Column("roll_deg", "deg", "roll, truth", _truth(lambda tr: _deg(tr.euler[0]))),
-    Column("pitch_deg", "deg", "pitch, truth", _truth(lambda tr: _deg(tr.euler[1]))),
-    Column("yaw_deg", "deg", "yaw, truth", _truth(lambda tr: _deg(tr.euler[2]))),
+    *_ned(("n", "e", "d"), "m", "vehicle {}, truth", "truth", lambda tr: tr.pos_ned),
+    *_ned(("vn", "ve", "vd"), "m/s", "vehicle velocity {}, truth", "truth", lambda tr: tr.vel_ned),
+    *_euler(("roll_deg", "pitch_deg", "yaw_deg"), "{}, truth", "truth", lambda tr: tr.euler),
     # the rover's deck (simulator only)
-    Column("rover_n", "m", "board centre north", _truth(lambda tr: _r(tr.rover.north))),
-    Column("rover_e", "m", "board centre east", _truth(lambda tr: _r(tr.rover.east))),
-    Column("rover_yaw_deg", "deg", "rover heading", _truth(lambda tr: _deg(tr.rover.yaw))),
-    Column("deck_down", "m", "NED down of the board's top centre (heave included)", _truth(lambda tr: _r(tr.deck_down))),
-    Column("height_above_deck", "m", "vehicle height above the deck top", _truth(lambda tr: _r(tr.height_above_deck))),
-    Column("offset_x", "m", "vehicle from the board centre, deck frame forward", _offset(0)),
-    Column("offset_y", "m", "vehicle from the board centre, deck frame right", _offset(1)),
+    Column("rover_n", "m", "board centre north", "truth", lambda tr: _r(tr.rover.north)),
+    Column("rover_e", "m", "board centre east", "truth", lambda tr: _r(tr.rover.east)),
+    Column("rover_yaw_deg", "deg", "rover heading", "truth", lambda tr: _deg(tr.rover.yaw)),
+    Column("deck_down", "m", "NED down of the board's top centre (heave included)", "truth", lambda tr: _r(tr.deck_down)),
+    Column("height_above_deck", "m", "vehicle height above the deck top", "truth", lambda tr: _r(tr.height_above_deck)),
+    Column("offset_x", "m", "vehicle from the board centre, deck frame forward", "truth",
+           lambda tr: _r(tr.offset_in_deck_frame()[0])),
+    Column("offset_y", "m", "vehicle from the board centre, deck frame right", "truth",
+           lambda tr: _r(tr.offset_in_deck_frame()[1])),
     # the setpoint sent (or, in sim --mavlink, last received)
-    Column("sp_kind", "", "attitude / hold / takeoff / land / idle / none", lambda s: setpoint_kind(s.setpoint)
+    Column("sp_kind", "", "attitude / hold / takeoff / land / idle / none", "step", lambda s: setpoint_kind(s.setpoint)
            if s.setpoint is not None or s.status is not None else None),
-    Column("sp_roll_deg", "deg", "attitude setpoint roll", _attitude(lambda a: _deg(a.roll))),
-    Column("sp_pitch_deg", "deg", "attitude setpoint pitch", _attitude(lambda a: _deg(a.pitch))),
-    Column("sp_yaw_deg", "deg", "attitude setpoint yaw", _attitude(lambda a: _deg(a.yaw))),
-    Column("sp_thrust", "0..1", "attitude setpoint thrust", _attitude(lambda a: _r(a.thrust))),
+    *_euler(("sp_roll_deg", "sp_pitch_deg", "sp_yaw_deg"), "attitude setpoint {}", "attitude_setpoint",
+            lambda a: (a.roll, a.pitch, a.yaw)),
+    Column("sp_thrust", "0..1", "attitude setpoint thrust", "attitude_setpoint", lambda a: _r(a.thrust)),
     # the autopilot's own report (every path)
-    Column("fc_mode", "", "autopilot mode (PX4 names)", _vehicle(lambda v: v.mode.value)),
-    Column("armed", "0/1", "autopilot armed", _vehicle(lambda v: int(v.armed))),
-    Column("landed", "0/1", "autopilot's land detector says landed", _vehicle(lambda v: int(v.landed))),
+    Column("fc_mode", "", "autopilot mode (PX4 names)", "vehicle", lambda v: v.mode.value),
+    Column("armed", "0/1", "autopilot armed", "vehicle", lambda v: int(v.armed)),
+    Column("landed", "0/1", "autopilot's land detector says landed", "vehicle", lambda v: int(v.landed)),
     # the pilot
-    Column("pilot_state", "", "the pilot's state", _status(lambda st: st.state.value
-                                                          if hasattr(st.state, "value") else st.state)),
-    Column("cell_i", "", "11x11 matrix cell of the target, column", _cell(0)),
-    Column("cell_j", "", "11x11 matrix cell of the target, row", _cell(1)),
-    Column("pw_px", "px", "the tracked tag's pixel width (Pw)", _status(lambda st: _r(st.pixel_width, 2))),
-    Column("height_est_m", "m", "the pilot's height estimate", _status(lambda st: _r(st.height_estimate_m, 3))),
+    Column("pilot_state", "", "the pilot's state", "status", lambda st: st.state.value
+           if hasattr(st.state, "value") else st.state),
+    Column("cell_i", "", "11x11 matrix cell of the target, column", "status", _cell(0)),
+    Column("cell_j", "", "11x11 matrix cell of the target, row", "status", _cell(1)),
+    Column("pw_px", "px", "the tracked tag's pixel width (Pw)", "status", lambda st: _r(st.pixel_width, 2)),
+    Column("height_est_m", "m", "the pilot's height estimate", "status", lambda st: _r(st.height_estimate_m, 3)),
     # gear contacts (simulator only)
-    Column("gear_on_deck", "0/1", "a skid or strut touches the deck", _truth(lambda tr: int(tr.gear_on_deck))),
-    Column("gear_on_ground", "0/1", "a skid or strut touches the ground", _truth(lambda tr: int(tr.gear_on_ground))),
+    Column("gear_on_deck", "0/1", "a skid or strut touches the deck", "truth", lambda tr: int(tr.gear_on_deck)),
+    Column("gear_on_ground", "0/1", "a skid or strut touches the ground", "truth", lambda tr: int(tr.gear_on_ground)),
     # the autopilot's estimate (every path; in the simulator it carries the simulated EKF error)
-    Column("ap_n", "m", "autopilot local position north", _vehicle(lambda v: _r(v.position_ned[0]))),
-    Column("ap_e", "m", "autopilot local position east", _vehicle(lambda v: _r(v.position_ned[1]))),
-    Column("ap_d", "m", "autopilot local position down", _vehicle(lambda v: _r(v.position_ned[2]))),
-    Column("ap_vn", "m/s", "autopilot velocity north", _vehicle(lambda v: _r(v.velocity_ned[0]))),
-    Column("ap_ve", "m/s", "autopilot velocity east", _vehicle(lambda v: _r(v.velocity_ned[1]))),
-    Column("ap_vd", "m/s", "autopilot velocity down", _vehicle(lambda v: _r(v.velocity_ned[2]))),
-    Column("ap_roll_deg", "deg", "autopilot roll", _vehicle(lambda v: _deg(v.roll))),
-    Column("ap_pitch_deg", "deg", "autopilot pitch", _vehicle(lambda v: _deg(v.pitch))),
-    Column("ap_yaw_deg", "deg", "autopilot yaw", _vehicle(lambda v: _deg(v.yaw))),
-    Column("ap_altitude_m", "m", "autopilot height above home", _vehicle(lambda v: _r(v.altitude_m))),
+    *_ned(("ap_n", "ap_e", "ap_d"), "m", "autopilot local position {}", "vehicle", lambda v: v.position_ned),
+    *_ned(("ap_vn", "ap_ve", "ap_vd"), "m/s", "autopilot velocity {}", "vehicle", lambda v: v.velocity_ned),
+    *_euler(("ap_roll_deg", "ap_pitch_deg", "ap_yaw_deg"), "autopilot {}", "vehicle", lambda v: (v.roll, v.pitch, v.yaw)),
+    Column("ap_altitude_m", "m", "autopilot height above home", "vehicle", lambda v: _r(v.altitude_m)),
     # what the pilot saw
-    Column("detections", "", "board tags in the pilot's frame",
+    Column("detections", "", "board tags in the pilot's frame", "step",
            lambda s: None if s.observation is None else len(s.observation.detections)),
-    Column("frame_age_s", "s", "age of the pilot's frame at the step", _frame_age),
+    Column("frame_age_s", "s", "age of the pilot's frame at the step", "step", _frame_age),
     # the deck's motion (simulator only)
-    Column("deck_heave_m", "m", "deck heave, up, truth", _truth(lambda tr: _r(tr.deck.heave))),
-    Column("deck_roll_deg", "deg", "deck roll (right side down), truth", _truth(lambda tr: _deg(tr.deck.roll))),
-    Column("deck_pitch_deg", "deg", "deck pitch (bow up), truth", _truth(lambda tr: _deg(tr.deck.pitch))),
+    Column("deck_heave_m", "m", "deck heave, up, truth", "truth", lambda tr: _r(tr.deck.heave)),
+    Column("deck_roll_deg", "deg", "deck roll (right side down), truth", "truth", lambda tr: _deg(tr.deck.roll)),
+    Column("deck_pitch_deg", "deg", "deck pitch (bow up), truth", "truth", lambda tr: _deg(tr.deck.pitch)),
     # the vision link and the faults (lockstep simulator only): the newest frame delivered to the pilot
-    Column("frame_k", "", "its index (capture order)", _frame(lambda f: f.k)),
-    Column("frame_capture_t", "s", "its content's true capture time", _frame(lambda f: _r(f.capture_t))),
-    Column("frame_stamp", "s", "its stamp as delivered (the pilot's capture_time)", _frame(lambda f: _r(f.stamp))),
-    Column("frame_latency_s", "s", "stamp - true capture time", _frame(lambda f: _r(f.latency))),
-    Column("frame_lost", "0/1", "its detections were lost (dropout)", _frame(lambda f: int(f.lost))),
-    Column("frames_lost", "", "frames whose detections were lost so far", _world(lambda w: w.frames_lost)),
-    Column("faults", "", "faults active, joined by '+'", _world(lambda w: "+".join(w.faults))),
+    Column("frame_k", "", "its index (capture order)", "frame", lambda f: f.k),
+    Column("frame_capture_t", "s", "its content's true capture time", "frame", lambda f: _r(f.capture_t)),
+    Column("frame_stamp", "s", "its stamp as delivered (the pilot's capture_time)", "frame", lambda f: _r(f.stamp)),
+    Column("frame_latency_s", "s", "stamp - true capture time", "frame", lambda f: _r(f.latency)),
+    Column("frame_lost", "0/1", "its detections were lost (dropout)", "frame", lambda f: int(f.lost)),
+    Column("frames_lost", "", "frames whose detections were lost so far", "world", lambda w: w.frames_lost),
+    Column("faults", "", "faults active, joined by '+'", "world", lambda w: "+".join(w.faults)),
 )
 HEADER: tuple[str, ...] = tuple(c.name for c in COLUMNS)
 INDEX: dict[str, int] = {name: i for i, name in enumerate(HEADER)}
+_PLAN = tuple((_SOURCE_NAMES.index(c.source), c.read) for c in COLUMNS)
 
 
 def row_of(step: StepRecord) -> tuple:
-    return tuple(c.value(step) for c in COLUMNS)
+    srcs = [SOURCES[k](step) for k in _SOURCE_NAMES]
+    return tuple(None if (x := srcs[i]) is None else read(x) for i, read in _PLAN)
 
 
 class Telemetry:

@@ -136,9 +136,9 @@ class FlightController(Px4ModesMixin):
             return VehicleState(armed=self.armed, landed=self.landed, mode=self.mode, time_s=self.now)
         r, p, y = R_to_euler(k.R)
         return VehicleState(
-            roll=r, pitch=p, yaw=y, velocity_ned=tuple(float(v) for v in k.vel),
+            roll=r, pitch=p, yaw=y, velocity_ned=tuple(k.vel.tolist()),
             altitude_m=float(self.home[2] - k.pos[2]), armed=self.armed, landed=self.landed, mode=self.mode,
-            position_ned=tuple(float(v) for v in k.pos), time_s=self.now,
+            position_ned=tuple(k.pos.tolist()), time_s=self.now,
         )
 
     def arm(self) -> bool:
@@ -253,52 +253,59 @@ class FlightController(Px4ModesMixin):
         return self._allocate(self.thrust_model.force(collective) if collective > 0 else 0.0, tx, ty, tz)
 
     def _position_control(self, k: Kinematics) -> tuple[np.ndarray, float]:
+        # plain floats (83 Hz, 3-vectors: numpy's per-call cost was most of it); NED throughout
         c, dt = self.c, 1.0 / POSITION_HZ
-        sp = self._pos_sp
+        sn, se, sd = self._pos_sp.tolist()  # this step's setpoint, before a mode change below moves it
+        pn, pe, pd = k.pos.tolist()
         if self.mode == FlightMode.TAKEOFF:
-            target_z = self.home[2] - self._takeoff_alt
-            if takeoff_reached(self.px4, k.pos[2] - target_z):  # then loiter at the take-off altitude
+            target_z = float(self.home[2]) - self._takeoff_alt
+            if takeoff_reached(self.px4, pd - target_z):  # then loiter at the take-off altitude
                 self._log("takeoff done")
                 self._enter_hold()
                 self._pos_sp[2] = target_z
-            v_sp = np.array([c.xy_p * (sp[0] - k.pos[0]), c.xy_p * (sp[1] - k.pos[1]), 0.0])
-            v_sp[2] = max(-c.takeoff_speed, min(self.px4["MPC_Z_VEL_MAX_DN"], c.z_p * (target_z - k.pos[2])))
+            vn, ve = c.xy_p * (sn - pn), c.xy_p * (se - pe)
+            vd = max(-c.takeoff_speed, min(self.px4["MPC_Z_VEL_MAX_DN"], c.z_p * (target_z - pd)))
         elif self.mode == FlightMode.LAND:
-            v_sp = np.array([c.xy_p * (sp[0] - k.pos[0]), c.xy_p * (sp[1] - k.pos[1]), land_speed(self.px4, self.home[2] - k.pos[2])])
+            vn, ve, vd = c.xy_p * (sn - pn), c.xy_p * (se - pe), land_speed(self.px4, float(self.home[2]) - pd)
         else:
-            if self.mode == FlightMode.RTL and math.hypot(sp[0] - k.pos[0], sp[1] - k.pos[1]) < 1.0:
+            if self.mode == FlightMode.RTL and math.hypot(sn - pn, se - pe) < 1.0:
                 self.land()  # navigator RTL: over home, land (the climb to RTL_RETURN_ALT is not modelled)
-            v_sp = np.array([c.xy_p * (sp[0] - k.pos[0]), c.xy_p * (sp[1] - k.pos[1]), c.z_p * (sp[2] - k.pos[2])])
-            v_sp[2] = max(-c.z_vel_max_up, min(self.px4["MPC_Z_VEL_MAX_DN"], v_sp[2]))
-        self._vz_sp = float(v_sp[2])
-        vxy = math.hypot(v_sp[0], v_sp[1])
+            vn, ve = c.xy_p * (sn - pn), c.xy_p * (se - pe)
+            vd = max(-c.z_vel_max_up, min(self.px4["MPC_Z_VEL_MAX_DN"], c.z_p * (sd - pd)))
+        self._vz_sp = float(vd)
+        vxy = math.hypot(vn, ve)
         if vxy > c.xy_vel_max:
-            v_sp[:2] *= c.xy_vel_max / vxy
-        err = v_sp - k.vel
-        gains_p = np.array([c.xy_vel_p, c.xy_vel_p, c.z_vel_p])
-        gains_i = np.array([c.xy_vel_i, c.xy_vel_i, c.z_vel_i])
+            vn, ve = vn * (c.xy_vel_max / vxy), ve * (c.xy_vel_max / vxy)
+        wn, we, wd = k.vel.tolist()
+        en, ee, ed = vn - wn, ve - we, vd - wd
         if self.landed or self.ground_contact:
-            err = np.array([0.0, 0.0, err[2]])
-        self._vel_int = np.clip(self._vel_int + gains_i * err * dt, -5.0, 5.0)  # dt: position-loop period
-        acc = gains_p * err + self._vel_int
+            en = ee = 0.0
+        i0, i1, i2 = self._vel_int.tolist()
+        i0 = min(5.0, max(-5.0, i0 + c.xy_vel_i * en * dt))  # dt: position-loop period
+        i1 = min(5.0, max(-5.0, i1 + c.xy_vel_i * ee * dt))
+        i2 = min(5.0, max(-5.0, i2 + c.z_vel_i * ed * dt))
+        self._vel_int[:] = (i0, i1, i2)
         g = self.p.gravity
-        force = np.array([acc[0], acc[1], acc[2] - g])  # specific force wanted, NED
-        up = -force[2]
+        # specific force wanted, NED
+        fn, fe, fd = c.xy_vel_p * en + i0, c.xy_vel_p * ee + i1, c.z_vel_p * ed + i2 - g
+        up = -fd
         if up < 0.1 * g:
-            force[2] = -0.1 * g
+            fd = -0.1 * g
             up = 0.1 * g
-        horiz = math.hypot(force[0], force[1])
+        horiz = math.hypot(fn, fe)
         tmax = math.tan(math.radians(c.tilt_max_deg))
         if horiz > up * tmax:
-            force[:2] *= up * tmax / horiz
+            fn, fe = fn * (up * tmax / horiz), fe * (up * tmax / horiz)
         # Thrust along body -z: body z points opposite the wanted force.
-        z_b = -force / np.linalg.norm(force)
-        x_c = np.array([math.cos(self._yaw_sp), math.sin(self._yaw_sp), 0.0])
-        y_b = cross(z_b, x_c)
-        y_b /= np.linalg.norm(y_b)
-        x_b = cross(y_b, z_b)
-        R_sp = np.column_stack([x_b, y_b, z_b])
-        collective = self.thrust_model.setpoint(float(np.linalg.norm(force)) * self.p.mass_kg)
+        f = math.sqrt(fn * fn + fe * fe + fd * fd)
+        zn, ze, zd = -fn / f, -fe / f, -fd / f
+        cy, sy = math.cos(self._yaw_sp), math.sin(self._yaw_sp)
+        yn, ye, yd = -zd * sy, zd * cy, zn * sy - ze * cy  # z_b x (cos yaw, sin yaw, 0)
+        ny = math.sqrt(yn * yn + ye * ye + yd * yd)
+        yn, ye, yd = yn / ny, ye / ny, yd / ny
+        xn, xe, xd = ye * zd - yd * ze, yd * zn - yn * zd, yn * ze - ye * zn  # y_b x z_b
+        R_sp = np.array([[xn, yn, zn], [xe, ye, ze], [xd, yd, zd]])
+        collective = self.thrust_model.setpoint(f * self.p.mass_kg)
         return R_sp, min(1.0, max(self.px4["MPC_THR_MIN"], collective))
 
     @property

@@ -1,7 +1,8 @@
 """The onboard video: H.264 (libx264, yuv420p, +faststart) through PyAV, one frame per camera frame.
 
-Encoding is most of what a run with video costs, so the encoder is set for it: x264's `superfast`
-preset (about half the CPU of `veryfast` per 640x480 frame, files ~25 % larger at the same CRF),
+Encoding is most of what a run with video costs, so the encoder is set for it: x264's `ultrafast`
+preset at CRF 23 (the same quality target; per 640x480 frame about half the CPU of `superfast`
+and a quarter of `veryfast`, files about 1.75x those of `superfast`: ~7 MB for a 30 s flight),
 and frames converted to yuv420p (BT.601, limited range, as swscale would) by OpenCV before they
 reach PyAV.
 """
@@ -13,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-PRESET = "superfast"
+PRESET = "ultrafast"
 CRF = 23
 
 

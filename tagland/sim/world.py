@@ -104,8 +104,11 @@ class SimWorld:
         self._vq = m.joint("vehicle").qposadr[0]
         self._vv = m.joint("vehicle").dofadr[0]
         rover_joints = ("rover_x", "rover_y", "rover_yaw", "deck_heave", "deck_pitch", "deck_roll")
-        self._rq = [m.joint(n).qposadr[0] for n in rover_joints]
-        self._rv = [m.joint(n).dofadr[0] for n in rover_joints]
+        rq, rv = [int(m.joint(n).qposadr[0]) for n in rover_joints], [int(m.joint(n).dofadr[0]) for n in rover_joints]
+        if rq != list(range(rq[0], rq[0] + 6)) or rv != list(range(rv[0], rv[0] + 6)):
+            raise AssertionError("the rover's six joints must be consecutive in qpos and qvel (mjcf.py's body chain)")
+        self._rq_view = self.data.qpos[rq[0] : rq[0] + 6]  # views: MjData's buffers never move
+        self._rv_view = self.data.qvel[rv[0] : rv[0] + 6]
         self._gear = {m.geom(n).id for n in ("skid_left", "skid_right", "strut_left", "strut_right")}
         self._box = m.geom("body_box").id
         self._deck = {m.geom("board").id, m.geom("rover_body").id}
@@ -120,6 +123,7 @@ class SimWorld:
             )
         self.wind = Wind(scenario.wind, scenario.wind_direction_deg, scenario.gust, scenario.seed)
         self._wind_ned = self.wind.step(0.0)
+        self._gusty = bool(self.wind.sigma[0] > 0.0)  # Wind.step draws gusts only then
         # the autopilot runs its rate loop every `_fc_every` physics steps; the motors hold its commands
         self._fc_every = max(1, round(physics_hz / RATE_HZ))
         self.autopilot = FlightController(params, fc_params, seed=scenario.seed, dt=self._fc_every * self.dt)
@@ -163,17 +167,16 @@ class SimWorld:
             self._step()
 
     def _step(self) -> None:
-        self._rover = self.path.state(self.time)
-        self._set_rover(self._rover)
+        self._set_rover(self._rover_now())  # the truth read at this time may have computed it already
         if self._steps % self._fc_every == 0:  # the autopilot's rate loop
             self._set_motor_refs(self.autopilot.update(self.time, self._kinematics()))
         self._motors_follow()
-        self._wind_ned = self.wind.step(self.dt)
+        if self._gusty:  # steady wind: the same air velocity every step
+            self._wind_ned = self.wind.step(self.dt)
         self._xfrc_view[:] = self._rotor_wrench()
         mujoco.mj_step(self.model, self.data)
         self._steps += 1
         self.time = self._steps * self.dt
-        self._rover_t = None
         self._update_contacts()
 
     def _set_motor_refs(self, u) -> None:
@@ -248,35 +251,30 @@ class SimWorld:
         self._rotor_tuples = [(*map(float, r), float(di)) for r, di in zip(self._rotor_flu, self._dirs)]
 
     def _set_rover(self, s: RoverState, snap: bool = False) -> None:
-        d = self.data
         k = self._deck_now()
         # MuJoCo NWU / FLU: east and yaw flip; heave is up; a +y hinge pitches the bow down
         target = (s.north, -s.east, -s.yaw, k.heave, -k.pitch, k.roll)
         rate = (s.v_north, -s.v_east, -s.yaw_rate, k.heave_rate, -k.pitch_rate, k.roll_rate)
-        for i in range(6):
-            q = d.qpos[self._rq[i]]
-            err = target[i] - q
-            if i == 2:
-                err = (err + math.pi) % (2.0 * math.pi) - math.pi
-            if snap:
-                d.qpos[self._rq[i]] = q + err
-                err = 0.0
-            d.qvel[self._rv[i]] = rate[i] + 10.0 * err  # joint-driven deck: velocities set every step
+        q = self._rq_view.tolist()
+        err = [target[i] - q[i] for i in range(6)]
+        err[2] = (err[2] + math.pi) % (2.0 * math.pi) - math.pi
+        if snap:
+            self._rq_view[:] = [q[i] + err[i] for i in range(6)]
+            err = [0.0] * 6
+        self._rv_view[:] = [rate[i] + 10.0 * err[i] for i in range(6)]  # joint-driven deck: velocities set every step
 
     def _update_contacts(self) -> None:
-        d = self.data
         deck = ground = body = False
-        for i in range(d.ncon):
-            c = d.contact[i]
-            g1, g2 = c.geom1, c.geom2
-            other, mine = (g2, g1) if g1 in self._gear or g1 == self._box else (g1, g2)
-            if mine == self._box:
-                body = True
-            elif mine in self._gear:
-                if other in self._deck:
-                    deck = True
-                elif other == self._ground:
-                    ground = True
+        if self.data.ncon:
+            for g1, g2 in self.data.contact.geom.tolist():
+                other, mine = (g2, g1) if g1 in self._gear or g1 == self._box else (g1, g2)
+                if mine == self._box:
+                    body = True
+                elif mine in self._gear:
+                    if other in self._deck:
+                        deck = True
+                    elif other == self._ground:
+                        ground = True
         self._contacts = (deck, ground, body)
 
     # ---- reading ---------------------------------------------------------------------------

@@ -13,6 +13,8 @@ camera, R_world_from_camera^T e_down in general.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from tagland.types import Detection, TagPose, VehicleState
@@ -117,12 +119,14 @@ def board_pose(detections, camera: CameraModel, board: Board, attitude=None, lev
 
 def _align_z(down: np.ndarray) -> np.ndarray:
     """A rotation taking e_z to the unit vector `down` (camera frame)."""
-    z = down / np.linalg.norm(down)
-    x = np.cross([0.0, 1.0, 0.0], z)
-    if np.linalg.norm(x) < 1e-6:
-        x = np.cross([1.0, 0.0, 0.0], z)
-    x /= np.linalg.norm(x)
-    return np.stack([x, np.cross(z, x), z], axis=1)
+    zx, zy, zz = (np.asarray(down, dtype=np.float64) / np.linalg.norm(down)).tolist()
+    x = (zz, 0.0, -zx)  # e_y x z
+    if math.hypot(zz, zx) < 1e-6:
+        x = (0.0, -zz, zy)  # e_x x z
+    n = math.sqrt(x[0] ** 2 + x[1] ** 2 + x[2] ** 2)
+    xx, xy, xz = x[0] / n, x[1] / n, x[2] / n
+    y = (zy * xz - zz * xy, zz * xx - zx * xz, zx * xy - zy * xx)  # z x x
+    return np.array([[xx, y[0], zx], [xy, y[1], zy], [xz, y[2], zz]])
 
 
 def _rz(a: float) -> np.ndarray:
@@ -135,7 +139,8 @@ def level_pose(obj: np.ndarray, img: np.ndarray, camera: CameraModel, down: np.n
 
     With a gimbal holding the camera nadir (and the deck level) the normal is known far better
     than a few-pixel tag can tell it; fixing it removes the tilt/distance coupling that makes the
-    free pose of a small, far tag misjudge its height. Gauss-Newton on normalised image coordinates.
+    free pose of a small, far tag misjudge its height. Gauss-Newton on normalised image coordinates,
+    with the analytic Jacobian of the projection (u, v) = (P_x, P_y) / P_z of P = A Rz(yaw) o + t.
     """
     obj = np.asarray(obj, dtype=np.float64).reshape(-1, 3)
     pts = np.asarray(img, dtype=np.float64).reshape(-1, 2)
@@ -143,25 +148,54 @@ def level_pose(obj: np.ndarray, img: np.ndarray, camera: CameraModel, down: np.n
     xy = rays[:, :2] / rays[:, 2:3]
     A = _align_z(np.asarray(down, dtype=np.float64))
     Rl = A.T @ init.R  # init rotation in the aligned frame; keep its rotation about z
-    p = np.array([np.arctan2(Rl[1, 0] - Rl[0, 1], Rl[0, 0] + Rl[1, 1]), *init.t])
-
-    def resid(q: np.ndarray) -> np.ndarray:
-        P = (A @ _rz(q[0]) @ obj.T).T + q[1:]
-        return ((P[:, :2] / P[:, 2:3]) - xy).ravel()
-
+    yaw = float(np.arctan2(Rl[1, 0] - Rl[0, 1], Rl[0, 0] + Rl[1, 1]))
+    t = [float(v) for v in np.asarray(init.t, dtype=np.float64).reshape(3)]
+    # a handful of points: plain floats beat numpy's per-call cost here
+    pts_o = obj.tolist()
+    meas = xy.tolist()
+    (a00, a01, a02), (a10, a11, a12), (a20, a21, a22) = A.tolist()
     for _ in range(20):
-        r = resid(p)
-        J = np.empty((r.size, 4))
-        for k in range(4):
-            dq = np.zeros(4)
-            dq[k] = 1e-6 * max(1.0, abs(p[k]))
-            J[:, k] = (resid(p + dq) - r) / dq[k]
-        step = np.linalg.lstsq(J, -r, rcond=None)[0]
-        p = p + step
-        if np.max(np.abs(step)) < 1e-8:  # radians and metres: far below what the pixels resolve
+        c, s = math.cos(yaw), math.sin(yaw)
+        # J^T J (upper triangle h_ik) and J^T r over the rows (u and v of each point)
+        h00 = h01 = h02 = h03 = h11 = h13 = h22 = h23 = h33 = g0 = g1 = g2 = g3 = 0.0
+        for (ox, oy, oz), (mx, my) in zip(pts_o, meas):
+            rx, ry = c * ox - s * oy, s * ox + c * oy  # Rz(yaw) o (its z is oz); d/dyaw is (-ry, rx, 0)
+            iz = 1.0 / (a20 * rx + a21 * ry + a22 * oz + t[2])
+            u = (a00 * rx + a01 * ry + a02 * oz + t[0]) * iz
+            v = (a10 * rx + a11 * ry + a12 * oz + t[1]) * iz
+            dz = a21 * rx - a20 * ry
+            # rows of d(u, v)/d(yaw, t_x, t_y, t_z), with d(u, v)/dP = [[1, 0, -u], [0, 1, -v]] / P_z
+            ju = ((a01 * rx - a00 * ry) - u * dz) * iz
+            jv = ((a11 * rx - a10 * ry) - v * dz) * iz
+            ru, rv = u - mx, v - my
+            wu, wv = -u * iz, -v * iz
+            h00 += ju * ju + jv * jv
+            h01 += ju * iz
+            h02 += jv * iz
+            h03 += ju * wu + jv * wv
+            h11 += iz * iz
+            h13 += iz * wu
+            h22 += iz * iz
+            h23 += iz * wv
+            h33 += wu * wu + wv * wv
+            g0 += ju * ru + jv * rv
+            g1 += iz * ru
+            g2 += iz * rv
+            g3 += wu * ru + wv * rv
+        H = [[h00, h01, h02, h03], [h01, h11, 0.0, h13], [h02, 0.0, h22, h23], [h03, h13, h23, h33]]
+        try:
+            step = np.linalg.solve(H, [-g0, -g1, -g2, -g3]).tolist()
+        except np.linalg.LinAlgError:
             break
-    err = float(np.sqrt(np.mean(resid(p).reshape(-1, 2) ** 2 @ [camera.fx**2, camera.fy**2])))
-    return TagPose(R=A @ _rz(p[0]), t=p[1:].copy(), reprojection_error_px=err)
+        yaw += step[0]
+        t = [t[0] + step[1], t[1] + step[2], t[2] + step[3]]
+        if max(abs(x) for x in step) < 1e-8:  # radians and metres: far below what the pixels resolve
+            break
+    R = A @ _rz(yaw)
+    P = obj @ R.T + np.array(t)
+    r = P[:, :2] / P[:, 2:3] - xy
+    err = float(np.sqrt(np.mean(r**2 @ [camera.fx**2, camera.fy**2])))
+    return TagPose(R=R, t=np.array(t), reprojection_error_px=err)
 
 
 def height_above_board(pose: TagPose) -> float:
