@@ -48,8 +48,9 @@ class FlightLoop:
         self.watchdog = Watchdog(cfg.watchdog, link.level_now, link.hold_now, link.lock_out, lambda: link.last_attitude)
         self._states: deque = deque(maxlen=STATES_KEPT)  # (fly t, VehicleState), for the vision thread
         self._states_lock = threading.Lock()
+        self._next_step_mono: float | None = None  # when the pilot's next step is due (paces the vision thread)
         self.vision = VisionWorker(source, camera, board, self.state_at, self.t0, cfg.decimate,
-                                   on_frame=self.watchdog.feed_camera)
+                                   on_frame=self.watchdog.feed_camera, next_step=lambda: self._next_step_mono)
         self.log = Telemetry(log_dir / "telemetry.csv") if log_dir is not None else None
         self.guard = TouchdownGuard(setup.guard_limits() if setup is not None else None)
         self.core = FlightCore(pilot, self.log, guard=self.guard)
@@ -148,6 +149,7 @@ class FlightLoop:
             delay = next_t - time.monotonic()
             if delay < -period:  # fell behind (a slow command): do not burst to catch up
                 next_t = time.monotonic()
+            self._next_step_mono = next_t
             await asyncio.sleep(max(0.0, delay))
 
     async def _keep_history(self) -> None:

@@ -22,6 +22,7 @@ import socket
 import threading
 import time
 
+from tagland.companion.worker_thread import WorkerThread
 from tagland.errors import UserError
 from tagland.frames import geodetic_to_ned
 from tagland.types import TargetHint
@@ -40,7 +41,7 @@ def parse_hint_url(url: str) -> tuple[str, int]:
     return m.group(2) or "0.0.0.0", int(m.group(3))
 
 
-class TargetHintSource:
+class TargetHintSource(WorkerThread):
     """Listens on one UDP port in a thread; `latest()` is the newest valid report as a TargetHint."""
 
     def __init__(self, url: str, sigma_m: float = 3.0, sigma_m_s: float = 0.5) -> None:
@@ -62,9 +63,8 @@ class TargetHintSource:
         self._origin: tuple[float, float, float] | None = None
         self._hint: TargetHint | None = None
         self.received = self.used = self.dropped = 0
-        self._stop = threading.Event()
-        self._thread = threading.Thread(target=self._run, name="target-hint", daemon=True)
-        self._thread.start()
+        super().__init__("target-hint")
+        self.start()
 
     def set_origin(self, lat: float, lon: float, alt: float) -> None:
         """The vehicle's EKF origin (GPS_GLOBAL_ORIGIN): the frame the hints are put in."""
@@ -82,8 +82,7 @@ class TargetHintSource:
                 "origin": self._origin}
 
     def close(self) -> None:
-        self._stop.set()
-        self._thread.join(timeout=2.0)
+        self.stop(timeout_s=2.0)
         self._conn.close()
 
     def _run(self) -> None:

@@ -5,7 +5,11 @@ the vehicle state at the frame's arrival, not at the end of its detection (`stat
 attitude fixes the board's normal and the small tag's pose ambiguity; a detection that takes
 0.1-0.5 s on a loaded computer would otherwise pair the frame with a later attitude). Only the
 newest frame is ever worked on; a frame that takes long to detect makes the next one be skipped,
-never queued. Times: `capture_time` is the frame's arrival on the fly clock (seconds since the
+never queued. Paced by the pilot (`next_step`: when its next step is due): one detection per
+pilot step, started so that it ends just before the step, as the simulator detects at each step.
+The pilot only ever sees the newest observation, so detecting every 30 fps frame for a 10 Hz pilot
+spent two thirds of the detector's CPU on observations nobody read, and took that CPU from the
+pilot loop and the camera on a loaded computer. Times: `capture_time` is the frame's arrival on the fly clock (seconds since the
 flight started), which is what the pilot ages observations against.
 """
 
@@ -16,18 +20,25 @@ import threading
 import time
 from collections.abc import Callable
 
+from tagland.companion.worker_thread import WorkerThread
 from tagland.types import Observation, VehicleState
 
+PACE_LEAD_S = 0.005  # a paced detection ends this long before the pilot's step
 
-class VisionWorker:
+
+class VisionWorker(WorkerThread):
     def __init__(self, source, camera, board, state_at: Callable[[float], VehicleState], t0_mono: float,
-                 decimate: float = 1.0, on_frame: Callable[[float], None] | None = None) -> None:
+                 decimate: float = 1.0, on_frame: Callable[[float], None] | None = None,
+                 next_step: Callable[[], float | None] | None = None) -> None:
         from tagland.vision.tracking import TrackingDetector
 
         self.source, self.camera, self.board = source, camera, board
         self._state_at = state_at  # the vehicle state at a time on the fly clock
         self._t0 = t0_mono
         self._on_frame = on_frame
+        self._next_step = next_step  # -> time.monotonic() of the pilot's next step (None: not yet known)
+        self._served: float | None = None  # the step the last detection was for
+        self._detect_ema_s = 0.02  # how long a detection takes, for the pacing lead
         self._detector = TrackingDetector(board, decimate=decimate)
         self._lock = threading.Lock()
         self._obs: Observation | None = None
@@ -36,19 +47,10 @@ class VisionWorker:
         self.first_detection_t: float | None = None
         self.detect_s = 0.0
         self.detect_max_s = 0.0
-        self.max_frame_gap_s = 0.0  # longest time between two frames arriving
+        self.max_frame_gap_s = 0.0  # longest time between the arrivals of two frames used
         self.last_frame = None
         self.error: str | None = None
-        self._stop = threading.Event()
-        self._thread = threading.Thread(target=self._run, name="fly-vision", daemon=True)
-
-    def start(self) -> "VisionWorker":
-        self._thread.start()
-        return self
-
-    def stop(self) -> None:
-        self._stop.set()
-        self._thread.join(timeout=3.0)
+        super().__init__("fly-vision")
 
     def observation(self, vehicle: VehicleState) -> Observation:
         """The newest observation with the current vehicle state (or an empty one before any frame)."""
@@ -58,10 +60,25 @@ class VisionWorker:
             return Observation(vehicle=vehicle, image_size=self.camera.size, focal_px=self.camera.fx)
         return dataclasses.replace(obs, vehicle=vehicle)
 
+    def _wait_for_step(self) -> float | None:
+        """Paced: wait until the next pilot step not yet served is one detection (+5 ms) away."""
+        while self._next_step is not None and not self._stop.is_set():
+            step = self._next_step()
+            if step is None:
+                return None
+            if step != self._served:
+                wait = step - (self._detect_ema_s + PACE_LEAD_S) - time.monotonic()
+                if wait > 0.0:
+                    self._stop.wait(wait)
+                return step
+            self._stop.wait(0.005)
+        return None
+
     def _run(self) -> None:
         from tagland.vision.observe import build_observation
 
         while not self._stop.is_set():
+            step = self._wait_for_step()
             frame = self.source.read(timeout_s=0.2)
             if frame is None:
                 if self.source.ended:
@@ -78,6 +95,8 @@ class VisionWorker:
                 self.error = f"vision: {exc.__class__.__name__}: {exc}"
                 continue
             dt = time.perf_counter() - c0
+            self._served = step
+            self._detect_ema_s += 0.2 * (dt - self._detect_ema_s)
             self.detect_s += dt
             self.detect_max_s = max(self.detect_max_s, dt)
             if self.last_frame is not None:

@@ -17,6 +17,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 
+from tagland.companion.worker_thread import WorkerThread
 from tagland.config.fly import WatchdogConfig
 
 
@@ -28,7 +29,7 @@ class Trip:
     action: str = ""  # what ended it: hold / land / failed: ...
 
 
-class Watchdog:
+class Watchdog(WorkerThread):
     def __init__(
         self,
         cfg: WatchdogConfig,
@@ -45,17 +46,7 @@ class Watchdog:
         self.active = False  # true while offboard control is ours
         self.trip: Trip | None = None
         self.tripped = threading.Event()
-        self._stop = threading.Event()
-        self._thread = threading.Thread(target=self._run, name="fly-watchdog", daemon=True)
-
-    def start(self) -> "Watchdog":
-        self._thread.start()
-        return self
-
-    def stop(self) -> None:
-        self._stop.set()
-        if self._thread.is_alive() and threading.current_thread() is not self._thread:
-            self._thread.join(timeout=3.0)
+        super().__init__("fly-watchdog")
 
     def feed_pilot(self) -> None:
         self.pilot_alive = self._clock()

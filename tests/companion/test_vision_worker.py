@@ -47,3 +47,41 @@ def test_the_observation_is_built_with_the_state_at_arrival():
         worker.stop()
     assert asked == [1.5]  # the arrival on the fly clock, asked once, before detecting
     assert worker.observation(VehicleState()).capture_time == 1.5
+
+
+class _Camera30:
+    """A 30 fps source: `read` gives the newest frame not returned before, as CameraSource does."""
+
+    ended = False
+
+    def __init__(self) -> None:
+        self.t0, self.read_count = time.monotonic(), 0
+
+    def read(self, timeout_s: float = 1.0):
+        k = int((time.monotonic() - self.t0) * 30.0)
+        if k <= self.read_count:
+            time.sleep((self.read_count + 1) / 30.0 - (time.monotonic() - self.t0))
+            k = self.read_count + 1
+        self.read_count = k
+        return Frame(np.zeros((480, 640), np.uint8), k, time.monotonic())
+
+
+def test_detection_is_paced_by_the_pilot_one_per_step_ending_before_it():
+    """The pilot (10 Hz) sees only the newest observation: one detection per step, done before the step."""
+    t0 = time.monotonic()
+    steps = [t0 + 0.3 + 0.1 * k for k in range(20)]  # the pilot's schedule
+    done: list[float] = []
+
+    def next_step():
+        now = time.monotonic()
+        return next((s for s in steps if s > now), steps[-1])
+
+    worker = VisionWorker(_Camera30(), default_camera(), default_board(), lambda t: VehicleState(), t0,
+                          on_frame=lambda m: done.append(time.monotonic()), next_step=next_step)
+    worker.start()
+    time.sleep(1.3)
+    worker.stop()
+    served = [d for d in done if steps[0] - 0.1 < d < steps[9]]
+    assert 8 <= len(served) <= 10  # ~one per step over 0.9 s, not 27 (30 fps)
+    before = [min((s - d for s in steps if s >= d), default=1.0) for d in served]
+    assert sorted(before)[len(before) // 2] < 0.05  # most end just before their step

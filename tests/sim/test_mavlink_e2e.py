@@ -88,7 +88,7 @@ def test_fly_lands_on_the_moving_deck(tmp_path):
             summary = sim.stop()
         modes = {m for _, m, _, _ in gcs.modes}
         autopilots = {a for _, _, _, a in gcs.modes}
-        home = gcs.other["HOME_POSITION"][-1]
+        home = gcs.other["HOME_POSITION"][0]  # standing where it takes off (home follows a disarmed vehicle)
     fly_summary = json.loads((tmp_path / "fly" / "summary.json").read_text())
     print(f"\ne2e: sim {summary['outcome']}, offset {summary['touchdown_offset_m']}, touchdown at "
           f"{summary['touchdown_time_s']} s; fly {fly_summary['outcome']}, time to land "
@@ -246,3 +246,33 @@ def test_ctrl_c_leaves_offboard_into_hold(tmp_path):
     assert t_hold is not None and t_hold - t_int < 2.5
     assert last["fc_mode"] == "hold" and abs(float(last["sp_roll_deg"])) < 1e-6  # no stale tilt left behind
     assert json.loads((tmp_path / "fly" / "summary.json").read_text())["outcome"] == "interrupted"
+
+
+def test_deck_pilot_lands_through_camera_latency(tmp_path):
+    """#11: 0.2 s on the camera stream (`latency = 0.2`, served that late by `sim --mavlink`): `fly
+    --controller deck` stamps frames on arrival, estimates the latency and lands, ending as PX4 does."""
+    port, gcs_port = free_udp_port(), free_udp_port()
+    scenario = tmp_path / "slow_camera.toml"
+    scenario.write_text("latency = 0.2\n")
+    with GcsListener(gcs_port):
+        sim = Sim(tmp_path, port, gcs_port, extra=("--scenario", str(scenario)))
+        try:
+            _wait_camera(sim.cam)
+            flown = subprocess.run(
+                [*TAGLAND, "fly", "--connect", f"udpin://127.0.0.1:{port}", "--camera", sim.cam, "--controller", "deck",
+                 "--out", str(tmp_path / "fly"), "--max-duration", "55", "--set-failsafe", "hold"],
+                capture_output=True, text=True, timeout=90, cwd=ROOT,
+            )
+            sim.proc.wait(timeout=30)
+        finally:
+            summary = sim.stop()
+    fly_summary = json.loads((tmp_path / "fly" / "summary.json").read_text())
+    print(f"\ne2e latency 0.2 s: sim {summary['outcome']}, offset {summary['touchdown_offset_m']}; fly "
+          f"{fly_summary['outcome']}, latency estimate {fly_summary['latency_estimate_s']} s, time to land "
+          f"{fly_summary['time_to_land_s']} s")
+    assert flown.returncode == 0, flown.stderr[-2000:]
+    assert summary["outcome"] == "landed" and summary["landed_on_deck"] and summary["touchdown_offset_m"] < 0.5
+    assert fly_summary["outcome"] == "landed"
+    assert fly_summary["latency_estimate_s"] == pytest.approx(0.2, abs=0.15)  # the stream's 0.2 s + transport
+    events = [e["event"] for e in summary["autopilot_events"]]
+    assert "landed" in events and events.index("landed") < len(events) - events[::-1].index("disarmed")
