@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import math
 
+import pytest
+
 from tagland.flight.touchdown_guard import GuardLimits, TouchdownGuard
 from tagland.types import FlightMode, VehicleState
 
@@ -108,3 +110,20 @@ def test_the_flight_core_hands_a_slow_deck_to_land():
     core, out = _core_run(4.0, speed=1.0)
     kinds = [kind for t, kind, _ in out if t >= 3.2]
     assert kinds and all(k == "LandSetpoint" for k in kinds)  # the setpoint applied is LAND
+
+
+@pytest.mark.slow  # a lockstep flight, ~10 s of CPU
+def test_the_lockstep_simulator_goes_through_the_guard(tmp_path):
+    """`tagland sim` flies the same flight core: on a deck at 2 m/s (> LNDMC_XY_VEL_MAX) PX4's detector
+    never says landed, and the guard force-disarms after 1 s of contact, its evidence in the summary."""
+    from tagland.config.scenario import ScenarioConfig
+    from tagland.sim.runner import simulate
+
+    s = simulate(ScenarioConfig(controller="deck", rover_speed=2.0, seed=1, max_duration=60.0), tmp_path / "s",
+                 video=False)
+    assert s["outcome"] == "landed" and s["landed_on_deck"]
+    (guard,) = s["touchdown_guard"]
+    assert guard["action"] == "force_disarm" and "LNDMC_XY_VEL_MAX 1.5" in guard["reason"]
+    events = [(e["t"], e["event"]) for e in s["autopilot_events"]]
+    assert "landed" not in [e for _, e in events]  # PX4's detector never did
+    assert any(e == "disarmed" and abs(t - guard["t"]) < 0.05 for t, e in events)
