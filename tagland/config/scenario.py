@@ -20,6 +20,7 @@ from pydantic import Field, ValidationInfo, field_validator, model_validator
 
 from tagland.config.base import StrictModel
 from tagland.config.faults import FaultSpec
+from tagland.config.target_hint import TargetHintConfig
 
 RoverPath = Literal["circle", "line", "figure8", "random", "waypoints"]
 # Positions stay within this of home (m): the physics integrates in float64 metres around the
@@ -70,6 +71,8 @@ class ScenarioConfig(StrictModel):
     latency_jitter: float = Field(0.0, ge=0.0, le=0.5, description="Std of each frame's latency around `latency`, s (frames stay in order).")
     dropout_burst_s: float = Field(
         0.0, ge=0.0, le=10.0, description="Mean length of a burst of lost frames, s; `dropout` stays the fraction lost (0: independent).")
+    target_hint: TargetHintConfig | None = Field(
+        None, description="The rover's own GNSS reports to the pilot (tagland.config.target_hint); None: vision only (the paper).")
     decoy_tags: int = Field(0, ge=0, le=20, description="tag36h11 tags on the ground near the path: other ids, from 2 on also a board id.")
 
     # --- the pilot ---

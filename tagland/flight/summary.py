@@ -88,6 +88,7 @@ class FlightSummary:
     files: list[str] | None = OMIT  # what the output directory holds (when one is written)
     faults: list[dict] | None = OMIT  # simulator: each scenario fault with fired, fired_s, ended_s
     vision_link: dict | None = OMIT  # simulator: frames delivered / lost / blacked out / frozen, latency stats
+    target_hint: dict | None = OMIT  # simulator: the rover's position reports sent (count) and their error model
     decoys: list[dict] | None = OMIT  # simulator: the decoy tags on the ground (id, size_m, north, east)
 
     def to_dict(self) -> dict:

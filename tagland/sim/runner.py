@@ -29,6 +29,7 @@ fig11_attitude.png, onboard.mp4 (if video).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from pathlib import Path
@@ -132,7 +133,7 @@ def _fly(sc, pcfg, Pilot, apply_setpoint, build_observation, video_dir: Path | N
     frames = _Frames(world, sc.seed)
     telem = Telemetry()
     judge = Judge()
-    effects = WorldEffects(sc, 1.0 / FRAME_RATE_HZ)
+    effects = WorldEffects(sc, 1.0 / FRAME_RATE_HZ, world.path.state)
     used = {"k": None, "dets": []}  # the newest delivered frame already detected, and its detections
     writer = overlay = None
     if video_dir is not None:
@@ -162,7 +163,9 @@ def _fly(sc, pcfg, Pilot, apply_setpoint, build_observation, video_dir: Path | N
                 used["k"], used["dets"] = lf.k, [] if lf.lost else detect(frames.image(lf.content), cap)
                 pilot_dets[lf.k] = used["dets"]
             dets = used["dets"]
-        return build_observation(dets, vehicle, cap, camera, board, vehicle_history=history)
+        obs = build_observation(dets, vehicle, cap, camera, board, vehicle_history=history)
+        hint = effects.target_hint(world.time)
+        return obs if hint is None else dataclasses.replace(obs, target_hint=hint)
 
     def apply(sp):
         if effects.setpoints_reach_autopilot:  # a link_loss: nothing reaches the autopilot

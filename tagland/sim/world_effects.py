@@ -2,14 +2,15 @@
 
 The lockstep runner's hooks, in one place:
 
-    fx = WorldEffects(scenario, frame_period)
+    fx = WorldEffects(scenario, frame_period, rover_state_at)
     fx.on_capture(k, t)          # a frame was captured at true time t
     fx.step(t, autopilot)        # every physics step: faults on / off, frames that arrived by t
     fx.latest                    # the newest frame delivered to the pilot (LinkFrame) or None
     fx.pilot_runs                # False during a pilot_stall
     fx.setpoints_reach_autopilot # False during a link_loss
+    fx.target_hint(t)            # the rover's newest own position report by t (scenario.target_hint), or None
     fx.row()                     # WorldRow: what telemetry records (tagland.flight.record's frame_* / faults)
-    fx.summary()                 # {"faults": [...], "vision_link": {...}}
+    fx.summary()                 # {"faults": [...], "vision_link": {...}[, "target_hint": {...}]}
 
 A frame's `stamp` (arrival) is what the pilot gets as `Observation.capture_time`; the true capture
 time and the latency are telemetry only (see tagland.sim.vision_link).
@@ -21,6 +22,7 @@ from collections import deque
 from dataclasses import dataclass
 
 from tagland.sim.faults import FaultSchedule
+from tagland.sim.target_hint import TargetHints
 from tagland.sim.vision_link import LinkFrame, VisionLink
 
 
@@ -34,9 +36,11 @@ class WorldRow:
 
 
 class WorldEffects:
-    def __init__(self, sc, frame_period: float):
+    def __init__(self, sc, frame_period: float, rover_state_at=None):
         self.faults = FaultSchedule(sc.faults)
         self.link = VisionLink(sc, frame_period, self.faults)
+        on = sc.target_hint is not None and rover_state_at is not None
+        self.hints = TargetHints(sc.target_hint, sc.seed, rover_state_at) if on else None
         self._pending: deque[LinkFrame] = deque()  # captured, not yet arrived (stamps in order)
         self.latest: LinkFrame | None = None
         self.active: tuple[str, ...] = ()
@@ -61,8 +65,14 @@ class WorldEffects:
     def setpoints_reach_autopilot(self) -> bool:
         return "link_loss" not in self.active
 
+    def target_hint(self, t: float):
+        return self.hints.latest(t) if self.hints is not None else None
+
     def row(self) -> WorldRow:
         return WorldRow(self.latest, self.link.lost, self.active)
 
     def summary(self) -> dict:
-        return {"faults": self.faults.summary(), "vision_link": self.link.summary()}
+        out = {"faults": self.faults.summary(), "vision_link": self.link.summary()}
+        if self.hints is not None:
+            out["target_hint"] = self.hints.summary()
+        return out
