@@ -57,9 +57,9 @@ def read_user_file(path: str | Path, what: str = "file", max_bytes: int = MAX_FI
         os.close(fd)
 
 
-def read_user_text(path: str | Path, what: str = "file") -> str:
+def read_user_text(path: str | Path, what: str = "file", max_bytes: int = MAX_FILE_BYTES) -> str:
     try:
-        return read_user_file(path, what).decode("utf-8")
+        return read_user_file(path, what, max_bytes).decode("utf-8")
     except UnicodeDecodeError as exc:
         raise UserError(f"{path}: not UTF-8 text (byte {exc.start})") from None
 

@@ -14,6 +14,7 @@ and each frame's latency go to telemetry only.
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Literal
 
 from pydantic import Field, ValidationInfo, field_validator, model_validator
@@ -110,7 +111,7 @@ class ScenarioConfig(StrictModel):
     @classmethod
     def _max_not_below_min(cls, v, info: ValidationInfo):
         lo = info.data.get("rover_speed_min")
-        if v is not None and lo is not None and v < lo:
+        if v is not None and lo is not None and v < lo and not _one_key(info):
             raise ValueError(f"below rover_speed_min ({lo:g})")
         return v
 
@@ -120,18 +121,24 @@ class ScenarioConfig(StrictModel):
         from tagland.config.waypoints import load_waypoints
 
         if v is None:
-            if info.data.get("rover_path") == "waypoints":
+            if info.data.get("rover_path") == "waypoints" and not _one_key(info):
                 raise ValueError("rover_path 'waypoints' needs rover_waypoints = FILE.csv")
             return v
         load_waypoints(v)
-        return v
+        return str(Path(v).resolve())  # resolved once, here: a batch's workers read the same file
 
     @field_validator("faults")
     @classmethod
     def _faults_inside_the_flight(cls, v, info: ValidationInfo):
-        limit = info.data.get("max_duration")
+        limit = None if _one_key(info) else info.data.get("max_duration")
         for i, f in enumerate(v):
             if limit is not None and f.end_s > limit:
                 raise ValueError(f"fault {i} ({f.kind} at {f.at_s:g} s for {f.duration_s:g} s) ends after the flight "
                                  f"(max_duration {limit:g} s)")
         return v
+
+
+def _one_key(info: ValidationInfo) -> bool:
+    """Validating one key alone (`tagland batch --set K=V`, `context={"one_key": True}`): the rules
+    between keys wait for the whole scenario (the batch validates one per arm before any run)."""
+    return bool(info.context and info.context.get("one_key"))

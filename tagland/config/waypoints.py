@@ -2,17 +2,25 @@
 
 t in seconds since the flight began, strictly increasing, at least two rows; north/east in metres
 (world NED, from home); yaw_deg the deck's heading (degrees from north). A relative path is
-relative to the working directory. Problems raise ValueError with one line naming the file.
+relative to the working directory; the scenario stores it resolved (absolute), once, where it is
+validated, so batch workers read the same file. The file is read through the one file boundary
+(`tagland.config.files`: a regular file, at most 8 MiB and 200,000 rows). Problems raise
+ValueError with one line naming the file.
 """
 
 from __future__ import annotations
 
 import csv
+import io
 import math
 from dataclasses import dataclass
 from pathlib import Path
 
-MAX_ROWS = 1_000_000
+from tagland.config.files import read_user_text
+from tagland.errors import UserError
+
+MAX_ROWS = 200_000  # a 10 Hz track of 5.5 h
+MAX_BYTES = 8 << 20  # 8 MiB: 200,000 rows of t,north,east,yaw_deg
 
 
 @dataclass(frozen=True)
@@ -25,15 +33,14 @@ class Waypoints:
 
 def load_waypoints(path: str | Path) -> Waypoints:
     p = Path(path)
+    try:  # the one file boundary: a regular file, bounded size, UTF-8, never blocking on a FIFO
+        text = read_user_text(p, "CSV file", max_bytes=MAX_BYTES)
+    except UserError as exc:
+        raise ValueError(str(exc)) from None
     try:
-        with open(p, newline="", encoding="utf-8") as f:
-            rows = list(csv.reader(f))
-    except FileNotFoundError:
-        raise ValueError(f"{p}: no such file") from None
-    except IsADirectoryError:
-        raise ValueError(f"{p}: is a directory, not a CSV file") from None
-    except (OSError, UnicodeDecodeError, csv.Error) as exc:
-        raise ValueError(f"{p}: cannot read ({exc.__class__.__name__})") from None
+        rows = list(csv.reader(io.StringIO(text, newline="")))
+    except csv.Error as exc:
+        raise ValueError(f"{p}: not a CSV file ({exc})") from None
     rows = [r for r in rows if any(c.strip() for c in r)]
     if not rows:
         raise ValueError(f"{p}: empty (needs a header t,north,east and at least two rows)")

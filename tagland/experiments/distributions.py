@@ -45,7 +45,7 @@ def check_value(key: str, value: Any, source: str) -> Any:
     """Validate one value of one scenario key; return it as the scenario types it (e.g. '1.5' -> 1.5)."""
     check_key(key, source)
     try:
-        cfg = ScenarioConfig.model_validate({key: value})
+        cfg = ScenarioConfig.model_validate({key: value}, context={"one_key": True})  # rules between keys: per arm
     except ValidationError as exc:
         err = exc.errors()[0]
         raise UserError(f"{source}: {key}: {err['msg']} (got {value!r})") from None

@@ -59,8 +59,8 @@ class Judge:
             self.airborne = True
         if self.airborne:
             self.max_tilt = max(self.max_tilt, tr.tilt_deg)
-        if not all(math.isfinite(float(x)) for x in tr.pos_ned):
-            return self._end(Outcome.CRASHED, "state became non-finite")
+        if tr.diverged is not None or not all(math.isfinite(float(x)) for x in (*tr.pos_ned, *tr.vel_ned)):
+            return self._end(Outcome.CRASHED, tr.diverged or "state became non-finite")
         if tr.tilt_deg > TIP_OVER_DEG:
             return self._end(Outcome.CRASHED, f"tipped over ({tr.tilt_deg:.0f} deg)")
         if self.airborne and tr.body_contact:

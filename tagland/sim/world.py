@@ -77,6 +77,7 @@ class Truth:
     motor_w: np.ndarray  # rotor speeds, rad/s
     wind_ned: np.ndarray
     deck: DeckAttitude  # heave (up), roll and pitch of the deck on the rover
+    diverged: str | None = None  # set when the physics went NaN/inf (SimWorld.diverged)
 
     @property
     def tilt_deg(self) -> float:
@@ -100,6 +101,11 @@ class SimWorld:
         self.model = mujoco.MjModel.from_xml_string(build_mjcf(params, timestep=self.dt))
         self.data = mujoco.MjData(self.model)
         m = self.model
+        # A NaN/inf in the physics must end the trial as `crashed`, not be reset away: MuJoCo's
+        # auto-reset would silently put the vehicle back at home on the ground.
+        m.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_AUTORESET)
+        self._bad_qacc = self.data.warning[int(mujoco.mjtWarning.mjWARN_BADQACC)]
+        self.diverged: str | None = None  # why the physics stopped (then it holds still)
         self._vb = m.body("vehicle").id
         self._vq = m.joint("vehicle").qposadr[0]
         self._vv = m.joint("vehicle").dofadr[0]
@@ -167,6 +173,10 @@ class SimWorld:
             self._step()
 
     def _step(self) -> None:
+        if self.diverged is not None:  # nothing moves any more: the judge ends the flight
+            self._steps += 1
+            self.time = self._steps * self.dt
+            return
         self._set_rover(self._rover_now())  # the truth read at this time may have computed it already
         if self._steps % self._fc_every == 0:  # the autopilot's rate loop
             self._set_motor_refs(self.autopilot.update(self.time, self._kinematics()))
@@ -175,6 +185,8 @@ class SimWorld:
             self._wind_ned = self.wind.step(self.dt)
         self._xfrc_view[:] = self._rotor_wrench()
         mujoco.mj_step(self.model, self.data)
+        if self._bad_qacc.number:
+            self.diverged = f"the physics diverged at t = {self.time:.3f} s (NaN/inf or huge acceleration)"
         self._steps += 1
         self.time = self._steps * self.dt
         self._update_contacts()
@@ -289,6 +301,7 @@ class SimWorld:
             rover=self._rover_now(), deck_down=-DECK_TOP_M - self._deck_now().heave,
             gear_on_deck=self._contacts[0], gear_on_ground=self._contacts[1], body_contact=self._contacts[2],
             motor_w=np.array(self.motor_w), wind_ned=self._wind_ned.copy(), deck=self._deck_now(),
+            diverged=self.diverged,
         )
 
     def _deck_now(self) -> DeckAttitude:
@@ -304,7 +317,7 @@ class SimWorld:
     @property
     def in_contact(self) -> bool:
         """Anything of the vehicle touches the ground or the deck (after the last step)."""
-        return any(self._contacts)
+        return self.diverged is not None or any(self._contacts)
 
     def camera_pose(self) -> tuple[np.ndarray, np.ndarray]:
         k = self._kinematics()

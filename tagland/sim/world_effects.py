@@ -1,10 +1,12 @@
 """What the world does to a flight besides the physics: the vision link and the faults.
 
-The lockstep runner's hooks, in one place:
+The hooks of both simulator paths, in one place (the lockstep runner and `sim --mavlink`, which
+publishes each arrived frame that is not lost on its camera stream and drops the setpoints the
+served vehicle receives during a link_loss):
 
     fx = WorldEffects(scenario, frame_period, rover_state_at)
-    fx.on_capture(k, t)          # a frame was captured at true time t
-    fx.step(t, autopilot)        # every physics step: faults on / off, frames that arrived by t
+    fx.on_capture(k, t)          # a frame was captured at true time t: its LinkFrame (fate decided)
+    fx.step(t, autopilot)        # every physics step: faults on / off; the frames that arrived by t
     fx.latest                    # the newest frame delivered to the pilot (LinkFrame) or None
     fx.pilot_runs                # False during a pilot_stall
     fx.setpoints_reach_autopilot # False during a link_loss
@@ -45,17 +47,26 @@ class WorldEffects:
         self.latest: LinkFrame | None = None
         self.active: tuple[str, ...] = ()
 
-    def on_capture(self, k: int, t: float) -> None:
+    def on_capture(self, k: int, t: float) -> LinkFrame:
         f = self.link.frame(k, t)
         if f.arrives:
             self._pending.append(f)
+        return f
 
-    def step(self, t: float, autopilot) -> None:
+    def step(self, t: float, autopilot) -> list[LinkFrame]:
         if self.faults:
             self.active = self.faults.update(t)
             autopilot.position_glitch_ned = self.faults.gps_offset_ned(t)
+        arrived = []
         while self._pending and self._pending[0].stamp <= t + 1e-9:
             self.latest = self._pending.popleft()
+            arrived.append(self.latest)
+        return arrived
+
+    def oldest_content_needed(self) -> int | None:
+        """The oldest frame whose image may still be delivered (pending or the newest arrived one)."""
+        ks = [f.content for f in self._pending] + ([self.latest.content] if self.latest is not None else [])
+        return min(ks) if ks else None
 
     @property
     def pilot_runs(self) -> bool:

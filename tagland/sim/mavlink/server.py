@@ -101,6 +101,7 @@ class MavlinkServer:
         self.last_target_t: float | None = None
         self.failsafes: list[FailsafeEvent] = []
         self.attitude_targets = 0
+        self.drop_setpoints, self.setpoints_dropped = False, 0  # the served vehicle's link_loss fault
         self.landing_targets: list[tuple[float, dict]] = []  # the latest LANDING_TARGET messages received
         self.landing_target_ages: list[float] = []  # how old PX4's precland finds each (inf: in the future)
         self.timesync = Px4Timesync()
@@ -246,7 +247,9 @@ class MavlinkServer:
                 result = self._command(link, msg, t)
                 link.mav.command_ack_send(msg.command, result, 0, 0, msg.get_srcSystem(), msg.get_srcComponent())
         elif kind == "SET_ATTITUDE_TARGET":
-            if msg.target_system in (0, 1):
+            if msg.target_system in (0, 1) and self.drop_setpoints:  # a link_loss fault (sim.world_effects)
+                self.setpoints_dropped += 1
+            elif msg.target_system in (0, 1):
                 self._attitude_target(msg, t)
         elif kind == "PARAM_REQUEST_READ":
             name = msg.param_id if msg.param_index < 0 else self._param_name(msg.param_index)

@@ -2,8 +2,14 @@
 
 One thread, one loop: physics is advanced to the wall clock (sim time = wall time since start),
 the MAVLink server handles what arrived and sends what is due, the onboard camera is rendered
-at 30 Hz and published as an MJPEG stream (`--camera-url`) `scenario.latency` s later (a slow camera
-link), the truth is logged at 10 Hz.
+at 30 Hz and published as an MJPEG stream (`--camera-url`), the truth is logged at 10 Hz.
+The world's effects are the lockstep simulator's (`tagland.sim.world_effects`, the same code):
+each frame is published when the vision link delivers it (`latency` + `latency_jitter`, in
+order), a lost frame (`dropout`, `dropout_burst_s`) is not published, `camera_blackout` publishes
+nothing and `camera_freeze` the last frame again; during a `link_loss` the served vehicle drops
+the SET_ATTITUDE_TARGETs it receives (so PX4's offboard-loss failsafe acts); a `gps_glitch`
+shifts the autopilot's estimate and the position the vehicle reports. `pilot_stall` has nothing
+to act on here (the pilot runs in the companion).
 Nothing of the pilot runs here: a companion (`tagland fly`) flies it over MAVLink.
 
 The run ends when the vehicle has flown and is disarmed on the ground or the deck (outcome
@@ -18,7 +24,6 @@ import json
 import signal
 import sys
 import time
-from collections import deque
 from collections.abc import Callable
 from pathlib import Path
 
@@ -40,10 +45,12 @@ class _Stop(Exception):
 
 
 def kinematics_of(world) -> VehicleState:
-    """The pose the served vehicle has: the truth (world NED), with its body rates; the server puts
-    it in PX4's local frame (from the EKF origin)."""
+    """The pose the served vehicle has: the truth (world NED), with its body rates, shifted by an
+    active gps_glitch (the autopilot's position estimate jumps); the server puts it in PX4's local
+    frame (from the EKF origin)."""
     tr = world.truth()
-    n, e, d = tr.pos_ned.tolist()
+    glitch = getattr(world.autopilot, "position_glitch_ned", None)
+    n, e, d = (tr.pos_ned + (glitch if glitch is not None else 0.0)).tolist()
     r, p, y = tr.euler
     return VehicleState(roll=r, pitch=p, yaw=y, velocity_ned=tuple(float(v) for v in tr.vel_ned), position_ned=(n, e, d),
                         body_rates_frd=tuple(float(v) for v in tr.omega_frd))
@@ -70,6 +77,7 @@ def serve(
     from tagland.sim.mavlink.camera_stream import CameraStreamServer
     from tagland.sim.mavlink.server import MavlinkServer
     from tagland.sim.outcome import Judge, Verdict
+    from tagland.sim.world_effects import WorldEffects
 
     link = parse_link_url(mavlink_url, "--mavlink")
     gcs = parse_link_url(gcs_url, "--gcs") if gcs_url else None
@@ -110,8 +118,9 @@ def serve(
     judge = Judge()
     verdict, ended_at, offboard_t = None, None, None
     t_wall0 = time.monotonic()
-    next_frame, next_log = 0.0, 0.0
-    delayed: deque = deque()  # (publish time, frame): frames wait `scenario.latency` before they are served
+    next_frame, next_log, frame_k = 0.0, 0.0, 0
+    effects = WorldEffects(scenario, 1.0 / CAMERA_HZ)
+    images: dict[int, np.ndarray] = {}  # rendered frames the vision link may still deliver
     max_gap, last_wall, stalls = 0.0, t_wall0, []
     try:
         while True:
@@ -121,6 +130,8 @@ def serve(
             max_gap, last_wall = max(max_gap, wall_now - last_wall), wall_now
             world.advance(wall_now - t_wall0)
             t = world.time
+            arrived = effects.step(t, ap)  # faults on / off (the glitch moves the estimate), frames delivered
+            server.drop_setpoints = not effects.setpoints_reach_autopilot
             server.step(t)
             vs = ap.state()
             tr = world.truth()
@@ -136,13 +147,17 @@ def serve(
                 td = judge.touchdown
                 say(f"tagland sim: touchdown at t={td['t']:.1f} s on the {'deck' if td['on_deck'] else 'ground'}, "
                     f"offset {td['offset']:.2f} m from the board centre")
-            if camera is not None and t >= next_frame:
-                delayed.append((t + scenario.latency, world.render_camera(rng)))  # the camera link's latency
-                next_frame = max(next_frame + 1.0 / CAMERA_HZ, t)
-            while delayed and delayed[0][0] <= t:
-                camera.publish(delayed.popleft()[1])
+            if camera is not None:
+                _publish(camera, arrived, images)
+                if t >= next_frame:
+                    f = effects.on_capture(frame_k, t)
+                    if f.arrives and f.content == frame_k:  # a frozen or blacked-out camera renders nothing new
+                        images[frame_k] = world.render_camera(rng)
+                    frame_k += 1
+                    next_frame = max(next_frame + 1.0 / CAMERA_HZ, t)
+                    _prune(images, effects.oldest_content_needed())
             if t >= next_log:
-                telem.record(StepRecord(t, vs, _received_target(ap), truth=tr))
+                telem.record(StepRecord(t, vs, _received_target(ap), truth=tr, world=effects.row()))
                 next_log += 1.0 / LOG_HZ
             if ended_at is not None and t - ended_at > LINGER_S:  # let the companion see the end
                 break
@@ -174,6 +189,7 @@ def serve(
         scenario=scenario.model_dump(),
         autopilot_events=[{"t": round(t, 3), "event": e} for t, e in getattr(ap, "events", [])],
         version=__version__,
+        **effects.summary(),
         wall_time_s=round(wall, 3),
         real_time_factor=round(world.time / wall, 2) if wall > 0 else None,
         realtime={
@@ -182,6 +198,7 @@ def serve(
             "loop_stalls": stalls,  # (sim time, gap s) of turns more than 0.2 s apart
             "failsafes": [{"t": f.t, "reason": f.reason, "action": f.action.value} for f in server.failsafes],
             "setpoints_received": server.attitude_targets,
+            "setpoints_dropped": server.setpoints_dropped,  # received during a link_loss fault
             **server.input_report(),
             "px4_parameters": {n: v for n, (v, _) in server.param_table().items()},  # as the run left them
             "mavlink_url": str(link),
@@ -226,6 +243,18 @@ def parse_ekf_origin(text: str | None) -> tuple[float, float, float]:
     if len(vals) != 3 or not all(abs(v) <= 10_000.0 for v in vals):  # NaN fails the bound too
         raise UserError(f"--ekf-origin {text!r}: expected N,E,D in metres (three finite numbers within 10 km)")
     return vals
+
+
+def _publish(camera, arrived, images: dict) -> None:
+    """Serve the frames the vision link delivered, in order; a lost frame is not served."""
+    for f in arrived:
+        if not f.lost and f.content in images:
+            camera.publish(images[f.content])
+
+
+def _prune(images: dict, oldest: int | None) -> None:
+    for k in [k for k in images if oldest is None or k < oldest]:
+        del images[k]
 
 
 def _main_thread() -> bool:
