@@ -1,6 +1,6 @@
 """The vision link and the faults on the `sim --mavlink` path (the lockstep simulator's code, served).
 
-One real-time run of ~3 s with a pymavlink client on loopback: the camera stream carries each
+One real-time run of 5 s with a pymavlink client on loopback: the camera stream carries each
 frame when the link delivers it (latency), none that is lost (dropout) or blacked out, the same
 frame again during a freeze; SET_ATTITUDE_TARGETs are dropped during a link_loss; LOCAL_POSITION_NED
 jumps during a gps_glitch. Every check is on simulated time, not on the wall clock.
@@ -20,7 +20,7 @@ from tagland.sim.mavlink.vehicle import serve
 from tagland.sim.world import SimWorld
 from tests.companion.fake_vehicle import free_udp_port
 
-FREEZE, BLACKOUT, LINK_LOSS, GLITCH = (0.6, 0.4), (1.3, 0.4), (1.0, 1.0), (2.2, 0.5)
+FREEZE, BLACKOUT, LINK_LOSS, GLITCH = (0.8, 1.0), (2.3, 0.8), (1.5, 2.0), (3.5, 1.0)
 LATENCY = 0.1
 
 
@@ -32,7 +32,7 @@ def served(tmp_path_factory):
               {"kind": "camera_blackout", "at_s": BLACKOUT[0], "duration_s": BLACKOUT[1]},
               {"kind": "link_loss", "at_s": LINK_LOSS[0], "duration_s": LINK_LOSS[1]},
               {"kind": "gps_glitch", "at_s": GLITCH[0], "duration_s": GLITCH[1], "magnitude_m": 4.0, "direction_deg": 90}]
-    sc = ScenarioConfig(max_duration=3.0, latency=LATENCY, latency_jitter=0.01, dropout=0.2, dropout_burst_s=0.1,
+    sc = ScenarioConfig(max_duration=5.0, latency=LATENCY, latency_jitter=0.01, dropout=0.2, dropout_burst_s=0.1,
                         image_noise=3.0, seed=5, faults=faults)
     worlds, published = [], []
     real_publish = camera_stream.CameraStreamServer.publish
@@ -85,7 +85,7 @@ def test_frames_are_served_late_never_when_lost_or_blacked_out_and_repeat_during
     f0, f1 = FREEZE[0] + LATENCY + 0.06, FREEZE[0] + FREEZE[1]
     frozen = {img for t, img in published if f0 < t < f1}
     after = [img for t, img in published if t > f1 + LATENCY + 0.06]
-    assert len(frozen) == 1  # the same frame again and again
+    assert len([t for t, _ in published if f0 < t < f1]) >= 2 and len(frozen) == 1  # the same frame again and again
     assert len(set(after)) == len(after) > 5  # noise: every fresh frame differs
     assert [f["fired"] for f in summary["faults"]] == [True] * 4
 
@@ -95,8 +95,8 @@ def test_setpoints_are_dropped_during_a_link_loss(served):
     rt = served[0]["realtime"]
     dropped, got = rt["setpoints_dropped"], rt["setpoints_received"]
     assert dropped > 0 and got > 0
-    # the link was down for 1 s of the ~3 s during which setpoints were sent
-    assert 0.15 < dropped / (dropped + got) < 0.6
+    # the link was down for 2 s of the ~5 s during which setpoints were sent
+    assert 0.2 < dropped / (dropped + got) < 0.65
 
 
 @pytest.mark.slow

@@ -130,7 +130,16 @@ def serve(
             max_gap, last_wall = max(max_gap, wall_now - last_wall), wall_now
             world.advance(wall_now - t_wall0)
             t = world.time
+            if camera is not None and t >= next_frame:  # capture first: with no latency it is served at once
+                f = effects.on_capture(frame_k, t)
+                if f.arrives and f.content == frame_k:  # a frozen or blacked-out camera renders nothing new
+                    images[frame_k] = world.render_camera(rng)
+                frame_k += 1
+                next_frame = max(next_frame + 1.0 / CAMERA_HZ, t)
             arrived = effects.step(t, ap)  # faults on / off (the glitch moves the estimate), frames delivered
+            if camera is not None:
+                _publish(camera, arrived, images)
+                _prune(images, effects.oldest_content_needed())
             server.drop_setpoints = not effects.setpoints_reach_autopilot
             server.step(t)
             vs = ap.state()
@@ -147,15 +156,6 @@ def serve(
                 td = judge.touchdown
                 say(f"tagland sim: touchdown at t={td['t']:.1f} s on the {'deck' if td['on_deck'] else 'ground'}, "
                     f"offset {td['offset']:.2f} m from the board centre")
-            if camera is not None:
-                _publish(camera, arrived, images)
-                if t >= next_frame:
-                    f = effects.on_capture(frame_k, t)
-                    if f.arrives and f.content == frame_k:  # a frozen or blacked-out camera renders nothing new
-                        images[frame_k] = world.render_camera(rng)
-                    frame_k += 1
-                    next_frame = max(next_frame + 1.0 / CAMERA_HZ, t)
-                    _prune(images, effects.oldest_content_needed())
             if t >= next_log:
                 telem.record(StepRecord(t, vs, _received_target(ap), truth=tr, world=effects.row()))
                 next_log += 1.0 / LOG_HZ
