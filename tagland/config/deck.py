@@ -143,5 +143,8 @@ class DeckLawConfig(StrictModel):
                                   "short side at the search altitude.")
     search_max_tilt_deg: float = Field(35.0, gt=0.0, lt=60.0, description="Tilt limit while searching or homing "
                                      "(hovering in 5 m/s of wind and a gust takes ~30 deg).")
-    hint_sigma_m: float = Field(3.0, gt=0.0, le=100.0, description="Position sigma of a rover's GNSS hint, m.")
-    hint_sigma_m_s: float = Field(0.5, gt=0.0, le=100.0, description="Velocity sigma of the hint, m/s.")
+    hint_sigma_m: float = Field(3.0, gt=0.0, le=100.0, description="Position sigma of a rover's GNSS hint, m (at "
+                                "least; a hint that states a larger one keeps it).")
+    hint_sigma_m_s: float = Field(0.5, gt=0.0, le=100.0, description="Velocity sigma of the hint, m/s (at least).")
+    hint_fresh_s: float = Field(3.0, gt=0.0, le=60.0, description="Searching, fly to the hinted deck while the "
+                                "newest hint is this recent, s.")

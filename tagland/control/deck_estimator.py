@@ -178,6 +178,13 @@ class DeckEstimator:
         x = np.zeros(_DIM)
         P = np.diag([c.init_position_var] * 3 + [c.init_speed_sigma_m_s ** 2, math.pi ** 2, c.init_turn_sigma_rad_s ** 2,
                                                  c.init_accel_sigma_m_s2 ** 2, 0.25])
+        # start at what the first measurement says, as uncertain as it is (a 3 m GNSS hint is not a 1 m prior)
+        got = {kind: (val, sig) for val, kind, sig in _rows(m)}
+        for k, kind in ((N, "n"), (E, "e"), (D, "d")):
+            if kind in got:
+                x[k], P[k, k] = got[kind][0], max(P[k, k], got[kind][1] ** 2)
+        if "vn" in got and "ve" in got and math.hypot(got["vn"][0], got["ve"][0]) > 0.3:
+            x[V], x[PSI] = math.hypot(got["vn"][0], got["ve"][0]), math.atan2(got["ve"][0], got["vn"][0])
         x, P = _clamped(x, P, c)
         self._log = [(m.t, x, P, None)]
         if not self._fuse_after(0, m, gate=False):

@@ -38,7 +38,7 @@ from tagland.control.laws import LawStatus, Steer, Verdicts
 from tagland.control.mission import State
 from tagland.control.pursuit import G, DragFit, _clamp_norm, heading_to_ned, ned_to_heading
 from tagland.control.search import SearchPattern, steer_to
-from tagland.types import LandSetpoint
+from tagland.types import LandSetpoint, TargetHint
 
 
 class DeckLaw:
@@ -74,6 +74,11 @@ class DeckLaw:
         if veh.vn is not None and veh.ve is not None and veh.yaw is not None:
             self.drag.update(t, veh.vn, veh.ve, veh.roll, veh.pitch, veh.yaw)
         self.tracker.observe_vehicle(obs, t)
+        hint = getattr(obs, "target_hint", None)
+        if isinstance(hint, TargetHint):
+            d = self.config.deck
+            self.tracker.observe_hint(hint.time_s, hint.position_ne, hint.velocity_ne,
+                                      max(hint.sigma_m, d.hint_sigma_m), max(hint.sigma_m_s, d.hint_sigma_m_s))
         if self._home is None and self.tracker.track.newest is not None:
             self._home = self.tracker.track.newest.position_ned.copy()
         if size is not None:
@@ -302,6 +307,8 @@ class DeckLaw:
         if g is not None and g["age"] <= c.deck.coast_s + c.mission.lost_grace_s + c.deck.chase_s:
             target = g["est"].position_ned[:2]  # where the deck should be now: chase it there first
             self._chasing = True
+        elif g is not None and self.tracker.hint_age(t) <= c.deck.hint_fresh_s:
+            target = g["est"].position_ned[:2]  # the rover reports where it is: fly there
         elif c.deck.search_pattern:
             if self._chasing:  # the chase found nothing: the square starts where the deck should have been
                 self.search_pattern.restart(None)

@@ -95,5 +95,9 @@ class DeckTracker:
                             velocity_sigma_m_s=sigma_m_s, source="hint")
         return self.filter.update(m)
 
+    def hint_age(self, t: float) -> float:
+        """Seconds since the newest hint's time (inf: none yet)."""
+        return math.inf if self._hint_t is None else t - self._hint_t
+
     def estimate(self, t: float) -> DeckEstimate | None:
         return self.filter.predict(t)

@@ -7,6 +7,7 @@ import math
 from types import SimpleNamespace
 
 import numpy as np
+import pytest
 
 from tagland.config.pilot import pilot_config
 from tagland.control.deck_law import DeckLaw
@@ -53,3 +54,31 @@ def test_final_goes_around_when_the_touchdown_drifts_off():
     law = _law()
     assert law._final_off_reason(_g()) is None
     assert law._final_off_reason(_g(e=(0.0, law.config.deck.final_abort_offset_m + 0.1))) is not None
+
+
+def test_a_hint_alone_starts_the_track_where_the_rover_says_and_searching_flies_there():
+    from tagland.control.deck_tracker import DeckTracker
+    from tagland.config.deck import EstimatorConfig
+
+    tr = DeckTracker(EstimatorConfig())
+    assert tr.observe_hint(1.0, (30.0, -12.0), (2.0, 0.0), 3.0, 0.5)
+    est = tr.estimate(2.0)
+    assert est.position_ned[0] == pytest.approx(32.0, abs=0.1) and est.position_ned[1] == pytest.approx(-12.0, abs=0.1)
+    assert est.position_sigma_m > 2.0  # as uncertain as the hint, not the 1 m prior
+    assert tr.hint_age(2.0) == pytest.approx(1.0)
+
+
+def test_searching_with_a_fresh_hint_flies_towards_it():
+    from tagland.types import FlightMode, Observation, TargetHint, VehicleState
+
+    law = _law()
+    for n in range(5):
+        t = 0.1 * n
+        veh = VehicleState(roll=0.0, pitch=0.0, yaw=0.0, velocity_ned=(0.0, 0.0, 0.0), altitude_m=8.0, armed=True,
+                           landed=False, mode=FlightMode.OFFBOARD, position_ned=(0.0, 0.0, -8.0), time_s=t)
+        hint = TargetHint(time_s=t, position_ne=(0.0, 20.0), velocity_ne=(0.0, 0.0))
+        o = Observation(vehicle=veh, capture_time=t, target_hint=hint)
+        law.observe(o, t, SimpleNamespace(vn=0.0, ve=0.0, roll=0.0, pitch=0.0, yaw=0.0), None, None)
+    steer = law.search(0.4, SimpleNamespace(altitude_m=8.0, vn=0.0, ve=0.0))
+    assert steer is not None and steer.roll_deg > 5.0  # yaw 0: east is to the right, roll right
+    assert abs(steer.pitch_deg) < 1.0
