@@ -144,8 +144,12 @@ def level_pose(obj: np.ndarray, img: np.ndarray, camera: CameraModel, down: np.n
     """
     obj = np.asarray(obj, dtype=np.float64).reshape(-1, 3)
     pts = np.asarray(img, dtype=np.float64).reshape(-1, 2)
-    rays = camera.unproject(pts)
-    xy = rays[:, :2] / rays[:, 2:3]
+    if camera.has_distortion:
+        rays = camera.unproject(pts)
+        xy = rays[:, :2] / rays[:, 2:3]
+    else:  # the pinhole's normalised coordinates directly (unproject's unit rays, not normalised)
+        y = (pts[:, 1] - camera.cy) / camera.fy
+        xy = np.stack([(pts[:, 0] - camera.cx - camera.K[0, 1] * y) / camera.fx, y], axis=1)
     A = _align_z(np.asarray(down, dtype=np.float64))
     Rl = A.T @ init.R  # init rotation in the aligned frame; keep its rotation about z
     yaw = float(np.arctan2(Rl[1, 0] - Rl[0, 1], Rl[0, 0] + Rl[1, 1]))

@@ -83,7 +83,8 @@ class TrackingDetector:
         quads = self._predicted_quads(shift)
         if not quads:
             return None
-        widths = [float(np.mean(np.linalg.norm(q - np.roll(q, -1, axis=0), axis=1))) for q in quads]
+        sides = np.stack(quads)  # (tags, 4 corners, 2): each tag's mean side length
+        widths = np.linalg.norm(sides - sides[:, [1, 2, 3, 0]], axis=2).mean(axis=1).tolist()
         inside = [wd for q, wd in zip(quads, widths) if np.all((q >= -0.5) & (q <= [w - 0.5, h - 0.5]))]
         smallest = min(inside) if inside else min(widths)
         pts = np.concatenate(quads)
