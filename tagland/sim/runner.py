@@ -106,7 +106,7 @@ def simulate(scenario, out_dir: Path | None = None, *, video: bool = True,
     tmp = make_staging_dir(check_out_dir(out_dir)) if out_dir is not None else None
     try:
         summary, telem = _fly(sc, pcfg, Pilot, apply_setpoint, build_observation, tmp if video else None,
-                                             progress)
+                              progress, keep_telemetry=tmp is not None)
         summary["wall_time_s"] = round(time.perf_counter() - wall0, 3)
         summary["real_time_factor"] = round(summary["sim_time_s"] / max(summary["wall_time_s"], 1e-9), 2)
         summary["cpu_time_s"] = round(time.process_time() - cpu0, 3)  # this process's CPU, all threads
@@ -123,7 +123,8 @@ def simulate(scenario, out_dir: Path | None = None, *, video: bool = True,
         discard(tmp)
 
 
-def _fly(sc, pcfg, Pilot, apply_setpoint, build_observation, video_dir: Path | None, progress):
+def _fly(sc, pcfg, Pilot, apply_setpoint, build_observation, video_dir: Path | None, progress,
+         keep_telemetry: bool = True):
     world = SimWorld(sc, physics_hz=PHYSICS_HZ)
     fc = world.autopilot
     world.render_at(*world.camera_pose(), world.deck_pose())  # build the renderer (camera, board)
@@ -131,7 +132,7 @@ def _fly(sc, pcfg, Pilot, apply_setpoint, build_observation, video_dir: Path | N
     pilot = Pilot(pcfg)
     detect = _make_detector(board)
     frames = _Frames(world, sc.seed)
-    telem = Telemetry()
+    telem = Telemetry() if keep_telemetry else None  # nothing writes a batch trial's rows: none are built
     judge = Judge()
     effects = WorldEffects(sc, 1.0 / FRAME_RATE_HZ, world.path.state)
     used = {"k": None, "dets": []}  # the newest delivered frame already detected, and its detections
@@ -193,11 +194,12 @@ def _fly(sc, pcfg, Pilot, apply_setpoint, build_observation, video_dir: Path | N
             writer.write(overlay.frame(frames.image(k), dets, k / FRAME_RATE_HZ, status, fc))
         if n % telem_every == 0 or world.in_contact or n % JUDGE_EVERY == 0:
             tr = world.truth()  # judged every contact step (touchdown is exact) and at 100 Hz
-            if n % telem_every == 0:
+            if telem is not None and n % telem_every == 0:
                 core.record(tr.t, fc.state(), tr, effects.row())
             verdict = judge.update(tr, fc.armed, status.state, core.first_detection_s is not None)
             if verdict is not None:
-                core.record(tr.t, fc.state(), tr, effects.row())
+                if telem is not None:
+                    core.record(tr.t, fc.state(), tr, effects.row())
                 break
         if progress is not None and n % prog_every == 0:
             progress(min(1.0, t / sc.max_duration))
