@@ -36,7 +36,10 @@ def check_key(key: str, source: str) -> str:
         raise UserError(f"{source}: '{key}' is set per trial by the batch; use --seed for the base seed")
     if key not in ScenarioConfig.model_fields:
         close = difflib.get_close_matches(key, scenario_keys(), n=1)
-        hint = f" (did you mean '{close[0]}'?)" if close else f" (known: {', '.join(scenario_keys())})"
+        known = ", ".join(scenario_keys())
+        if len(known) > 200:  # the error stays one short line as the scenario grows keys
+            known = known[:200].rsplit(", ", 1)[0] + ", ... (see tagland.config.scenario)"
+        hint = f" (did you mean '{close[0]}'?)" if close else f" (known: {known})"
         raise UserError(f"{source}: unknown scenario key '{key}'{hint}")
     return key
 
