@@ -33,6 +33,7 @@ def fly(
                                      "to hold or land for the flight, and put it back after."),
     target_hint: str = typer.Option(None, "--target-hint", metavar="URL", help="Listen at udpin://HOST:PORT for the "
                                     "rover's own position (GLOBAL_POSITION_INT or FOLLOW_TARGET), given to the pilot."),
+    foxglove: bool = typer.Option(False, "--foxglove", help="Also serve the flight live to Foxglove (ws://127.0.0.1:8765)."),
 ) -> None:
     """Fly the landing on PX4 (arm, take off to 8 m, hold, track the board in offboard attitude, land)."""
     from tagland.config import validate
@@ -47,6 +48,7 @@ def fly(
         "landing_target_only": landing_target_only, "landing_target_frame": landing_target_frame,
         "watchdog": {"pilot_limit_s": pilot_limit, "camera_limit_s": camera_limit}, "set_failsafe": set_failsafe,
         "target_hint": target_hint,
+        "foxglove": foxglove,
     }, "fly")
     try:
         summary = run(cfg)

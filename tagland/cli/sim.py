@@ -53,6 +53,7 @@ def sim(
     scenario: Optional[Path] = typer.Option(None, "--scenario", metavar="FILE.toml|NAME", help="Scenario file with the same keys, or a preset: realistic, ship, highway, city, faults."),
     mavlink: Optional[str] = typer.Option(None, "--mavlink", metavar="URL", help="Serve the simulator in real time as a PX4 MAVLink vehicle at URL."),
     gcs: Optional[str] = typer.Option(None, "--gcs", metavar="URL", help="With --mavlink: the ground-station link, or none [default: udp://127.0.0.1:14550, as PX4 SITL]."),
+    foxglove: bool = typer.Option(False, "--foxglove", help="Also serve the flight live to Foxglove (ws://127.0.0.1:8765)."),
     camera_url: Optional[str] = typer.Option(None, "--camera-url", metavar="URL", help="With --mavlink: stream the onboard camera at URL (MJPEG over HTTP)."),
     px4_param: Optional[list[str]] = typer.Option(None, "--px4-param", metavar="NAME=VALUE", help="With --mavlink: set a PX4 parameter of the vehicle (repeatable; PX4's defaults otherwise)."),
     refuse_arming: Optional[str] = typer.Option(None, "--refuse-arming", metavar="TEXT", help="With --mavlink: refuse arming as a failed PX4 preflight check, with TEXT as its STATUSTEXT."),
@@ -92,14 +93,14 @@ def sim(
         out = Path("runs") / time.strftime("%Y%m%d-%H%M%S", time.gmtime())
     check_out_dir(out)
     try:
-        summary = _run_with_progress(sc, out, not no_video)
+        summary = _run_with_progress(sc, out, not no_video, foxglove)
     except OSError as exc:  # a full disk: the staged outputs are already removed
         raise UserError(f"--out {out}: cannot write the outputs ({exc.strerror or exc})") from None
     typer.echo(result_paragraph(summary, out))
     return 0
 
 
-def _run_with_progress(sc, out: Path, video: bool) -> dict:
+def _run_with_progress(sc, out: Path, video: bool, foxglove: bool = False) -> dict:
     from rich.console import Console
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
@@ -114,7 +115,7 @@ def _run_with_progress(sc, out: Path, video: bool) -> dict:
         def progress(fraction: float) -> None:
             bar.update(task, completed=fraction * sc.max_duration, simt=fraction * sc.max_duration)
 
-        return simulate(sc, out, video=video, progress=progress)
+        return simulate(sc, out, video=video, progress=progress, foxglove=foxglove)
 
 
 def result_paragraph(s: dict, out: Path) -> str:
@@ -131,6 +132,6 @@ def result_paragraph(s: dict, out: Path) -> str:
         parts.append(f"The tag was first seen at {s['first_detection_s']:.1f} s.")
     parts.append(f"Max tilt {s['max_tilt_deg']:.1f} deg; {s['sim_time_s']:.1f} s simulated in {s['wall_time_s']:.1f} s "
                  f"({s['real_time_factor']:.1f}x real time), seed {s['seed']}.")
-    parts.append(f"Outputs in {out}/: summary.json, telemetry.csv, fig9_plan.png, fig10_height.png, fig11_attitude.png"
+    parts.append(f"Outputs in {out}/: summary.json, telemetry.csv, flight.mcap, fig9_plan.png, fig10_height.png, fig11_attitude.png"
                  + (", onboard.mp4" if "onboard.mp4" in s.get("files", []) else "") + ".")
     return " ".join(parts)

@@ -51,7 +51,11 @@ class FlightLoop:
         self._next_step_mono: float | None = None  # when the pilot's next step is due (paces the vision thread)
         self.vision = VisionWorker(source, camera, board, self.state_at, self.t0, cfg.decimate,
                                    on_frame=self.watchdog.feed_camera, next_step=lambda: self._next_step_mono)
-        self.log = Telemetry(log_dir / "telemetry.csv") if log_dir is not None else None
+        self.flight_log = _flight_log(log_dir, camera, board, cfg.foxglove)
+        self.log = Telemetry(log_dir / "telemetry.csv" if log_dir is not None else None,
+                             also=[self.flight_log] if self.flight_log else ()) \
+            if log_dir is not None or self.flight_log is not None else None
+        self._logged_frame = None
         self.guard = TouchdownGuard(setup.guard_limits() if setup is not None else None)
         self.core = FlightCore(pilot, self.log, guard=self.guard)
         self.hover_from_vehicle: float | None = None  # ATTITUDE_TARGET thrust at steady speed, seeded into the pilot
@@ -134,6 +138,7 @@ class FlightLoop:
             vs = self.link.state()
             self._seed_hover()
             await self.core.step(t, vs, self._observe, self._apply)
+            self._log_frame()
             st = self.pilot.status
             self.steps += 1
             self.watchdog.feed_pilot()
@@ -168,6 +173,22 @@ class FlightLoop:
         if not states or t >= states[-1].time_s:
             return self.link.state()
         return min(states, key=lambda s: abs(s.time_s - t))
+
+    def _log_frame(self) -> None:
+        """The frame the pilot just used, once, into flight.mcap (at its arrival on the fly clock)."""
+        frame, obs = self.vision.last_frame, self.core.observation
+        if self.flight_log is None or frame is None or frame is self._logged_frame or obs is None:
+            return
+        t = frame.received_mono - self.t0
+        if obs.capture_time is None or abs(obs.capture_time - t) > 1e-6:
+            return  # a newer frame arrived after the step read its observation: its turn comes next step
+        self._logged_frame = frame
+        image = frame.image
+        if image.ndim == 3:
+            import cv2
+
+            image = cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)
+        self.flight_log.frame(t, image, obs.detections, self.pilot.status.cell)
 
     def _observe(self, vs, history):
         hint = self.hints.latest(self.t0) if self.hints is not None else None
@@ -208,6 +229,8 @@ class FlightLoop:
         self.vision.stop()
         if self.log is not None:
             self.log.close()
+        if self.flight_log is not None:
+            self.flight_log.close()
 
     def _summary(self, outcome: Outcome, reason: str) -> dict:
         v, trip, core = self.vision, self.watchdog.trip, self.core
@@ -252,3 +275,12 @@ class FlightLoop:
 
 def _r(x, nd: int = 3):
     return None if x is None else round(x, nd)
+
+
+def _flight_log(log_dir: Path | None, camera, board, live: bool):
+    """flight.mcap in --out (and, live, the Foxglove server on loopback)."""
+    if log_dir is None and not live:
+        return None
+    from tagland.flight.flight_log import FlightLog
+
+    return FlightLog(log_dir / "flight.mcap" if log_dir is not None else None, camera, board, live=live)

@@ -61,6 +61,7 @@ class FlyConfig(StrictModel):
         None, description="udpin://HOST:PORT where the rover sends its own position (MAVLink GLOBAL_POSITION_INT or "
         "FOLLOW_TARGET); put into the vehicle's local frame through its EKF origin (companion/target_hint.py)."
     )
+    foxglove: bool = Field(False, description="Also serve the flight live to Foxglove (ws://127.0.0.1:8765).")
     watchdog: WatchdogConfig = WatchdogConfig()
 
     @field_validator("controller")

@@ -189,9 +189,11 @@ def row_of(step: StepRecord) -> tuple:
 
 class Telemetry:
     """Rows of `COLUMNS`, kept in memory and, with `path`, streamed to a CSV as they come
-    (flushed every `flush_every` rows, so a flight that stops keeps what it logged)."""
+    (flushed every `flush_every` rows, so a flight that stops keeps what it logged). Every record
+    also goes to the sinks in `also` (each has `record(StepRecord)`: the MCAP flight log)."""
 
-    def __init__(self, path: Path | None = None, flush_every: int = 10) -> None:
+    def __init__(self, path: Path | None = None, flush_every: int = 10, also=()) -> None:
+        self.also = tuple(also)
         self.rows: list[tuple] = []
         self._file = self._csv = None
         self._flush_every = flush_every
@@ -203,6 +205,8 @@ class Telemetry:
     def record(self, step: StepRecord) -> None:
         row = row_of(step)
         self.rows.append(row)
+        for sink in self.also:
+            sink.record(step)
         if self._csv is not None:
             self._csv.writerow(_cells(row))
             if len(self.rows) % self._flush_every == 0:

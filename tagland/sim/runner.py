@@ -39,6 +39,7 @@ import numpy as np
 
 from tagland import __version__
 from tagland.flight.core import FlightCore
+from tagland.flight.flight_log import FlightLog
 from tagland.flight.touchdown_guard import GuardLimits, TouchdownGuard
 from tagland.flight.record import Telemetry
 from tagland.flight.summary import FlightSummary, latency_of, transitions_of, write_summary
@@ -93,7 +94,7 @@ class _Frames:
 
 
 def simulate(scenario, out_dir: Path | None = None, *, video: bool = True,
-             progress: Callable[[float], None] | None = None) -> dict:
+             progress: Callable[[float], None] | None = None, foxglove: bool = False) -> dict:
     from tagland.config.pilot import pilot_config
     from tagland.control.pilot import Pilot
     from tagland.flight.autopilot import apply_setpoint
@@ -106,7 +107,8 @@ def simulate(scenario, out_dir: Path | None = None, *, video: bool = True,
     tmp = make_staging_dir(check_out_dir(out_dir)) if out_dir is not None else None
     try:
         summary, telem = _fly(sc, pcfg, Pilot, apply_setpoint, build_observation, tmp if video else None,
-                              progress, keep_telemetry=tmp is not None)
+                              progress, keep_telemetry=tmp is not None,
+                              mcap_path=tmp / "flight.mcap" if tmp is not None else None, live=foxglove)
         summary["wall_time_s"] = round(time.perf_counter() - wall0, 3)
         summary["real_time_factor"] = round(summary["sim_time_s"] / max(summary["wall_time_s"], 1e-9), 2)
         summary["cpu_time_s"] = round(time.process_time() - cpu0, 3)  # this process's CPU, all threads
@@ -124,15 +126,26 @@ def simulate(scenario, out_dir: Path | None = None, *, video: bool = True,
 
 
 def _fly(sc, pcfg, Pilot, apply_setpoint, build_observation, video_dir: Path | None, progress,
-         keep_telemetry: bool = True):
+         keep_telemetry: bool = True, mcap_path: Path | None = None, live: bool = False):
     world = SimWorld(sc, physics_hz=PHYSICS_HZ)
-    fc = world.autopilot
     world.render_at(*world.camera_pose(), world.deck_pose())  # build the renderer (camera, board)
-    camera, board = world.camera, world.board
     pilot = Pilot(pcfg)
-    detect = _make_detector(board)
+    detect = _make_detector(world.board)
     frames = _Frames(world, sc.seed)
-    telem = Telemetry() if keep_telemetry else None  # nothing writes a batch trial's rows: none are built
+    log = FlightLog.for_sim_world(world, mcap_path, live) if mcap_path is not None or live else None
+    # nothing writes a batch trial's rows: none are built
+    telem = Telemetry(also=[log] if log is not None else ()) if keep_telemetry or log is not None else None
+    try:
+        return _run(sc, pcfg, world, pilot, detect, frames, telem, log, apply_setpoint, build_observation,
+                    video_dir, progress)
+    finally:
+        if log is not None:
+            log.close()
+
+
+def _run(sc, pcfg, world, pilot, detect, frames, telem, log, apply_setpoint, build_observation, video_dir, progress):
+    fc = world.autopilot
+    camera, board = world.camera, world.board
     judge = Judge()
     effects = WorldEffects(sc, 1.0 / FRAME_RATE_HZ, world.path.state)
     used = {"k": None, "dets": []}  # the newest delivered frame already detected, and its detections
@@ -153,6 +166,7 @@ def _fly(sc, pcfg, Pilot, apply_setpoint, build_observation, video_dir: Path | N
     pilot_dets: dict[int, list] = {}
     history_every = round(1.0 / (HISTORY_HZ * dt))
     not_yet = (PilotState.INIT, PilotState.TAKEOFF)  # Figure 8: detect once at altitude
+    fresh: list = []  # the frame the pilot's last step detected for the first time (the log's image)
 
     def observe(vehicle, history):
         lf = effects.latest
@@ -163,6 +177,8 @@ def _fly(sc, pcfg, Pilot, apply_setpoint, build_observation, video_dir: Path | N
                 frames.in_use = lf.content
                 used["k"], used["dets"] = lf.k, [] if lf.lost else detect(frames.image(lf.content), cap)
                 pilot_dets[lf.k] = used["dets"]
+                if not lf.lost:
+                    fresh[:] = [lf]
             dets = used["dets"]
         obs = build_observation(dets, vehicle, cap, camera, board, vehicle_history=history)
         hint = effects.target_hint(world.time)
@@ -184,14 +200,22 @@ def _fly(sc, pcfg, Pilot, apply_setpoint, build_observation, video_dir: Path | N
         if n % history_every == 0:
             core.remember(fc.state())
         if n % pilot_every == 0:
+            fresh.clear()
             if effects.pilot_runs:
                 core.step(t, fc.state(), observe, apply)
             elif core.setpoint is not None:
                 apply(core.setpoint)  # a stalled pilot: the last setpoint keeps being sent (MAVSDK does)
+            if log is not None and writer is None and fresh:  # no video: the log gets the pilot's new frames
+                lf = fresh[0]
+                log.frame(frames.poses[lf.k][0], frames.image(lf.content), pilot_dets[lf.k], core.status.cell)
         status = core.status
         if writer is not None and k is not None:
             dets = pilot_dets.get(k)
+            if dets is None:
+                dets = overlay.detect(frames.image(k), k / FRAME_RATE_HZ)
             writer.write(overlay.frame(frames.image(k), dets, k / FRAME_RATE_HZ, status, fc))
+            if log is not None:
+                log.frame(k / FRAME_RATE_HZ, frames.image(k), dets, status.cell)
         if n % telem_every == 0 or world.in_contact or n % JUDGE_EVERY == 0:
             tr = world.truth()  # judged every contact step (touchdown is exact) and at 100 Hz
             if telem is not None and n % telem_every == 0:

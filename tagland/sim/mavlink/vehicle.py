@@ -30,6 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from tagland.errors import UserError
+from tagland.flight.flight_log import FlightLog
 from tagland.flight.record import StepRecord, Telemetry
 from tagland.flight.summary import FlightSummary, Outcome, write_summary
 from tagland.types import AttitudeSetpoint, FlightMode, VehicleState
@@ -103,7 +104,6 @@ def serve(
     tmp = None
     if out is not None:  # every input checked: now a hidden temp dir next to the output
         tmp = make_staging_dir(out)
-    telem = Telemetry()
     say(
         f"tagland sim: serving a PX4 vehicle on {link}" + (f", GCS on {gcs}" if gcs else "")
         + (f", camera at {camera.url}" if camera else "") + "; waiting for a companion (Ctrl-C to stop)"
@@ -115,6 +115,8 @@ def serve(
     old_term = signal.signal(signal.SIGTERM, on_term) if _main_thread() else None
     if camera is not None:
         world.render_camera(rng)  # builds the renderer (ground texture: ~1 s) before the clock starts
+    flight_log = FlightLog.for_sim_world(world, tmp / "flight.mcap") if tmp is not None else None
+    telem = Telemetry(also=[flight_log] if flight_log is not None else ())
     judge = Judge()
     verdict, ended_at, offboard_t = None, None, None
     t_wall0 = time.monotonic()
@@ -134,6 +136,8 @@ def serve(
                 f = effects.on_capture(frame_k, t)
                 if f.arrives and f.content == frame_k:  # a frozen or blacked-out camera renders nothing new
                     images[frame_k] = world.render_camera(rng)
+                    if flight_log is not None:
+                        flight_log.frame(t, images[frame_k])  # stamped with its capture time
                 frame_k += 1
                 next_frame = max(next_frame + 1.0 / CAMERA_HZ, t)
             arrived = effects.step(t, ap)  # faults on / off (the glitch moves the estimate), frames delivered
@@ -177,6 +181,8 @@ def serve(
         server.close()
         if camera is not None:
             camera.close()
+        if flight_log is not None:
+            flight_log.close()
     wall = time.monotonic() - t_wall0
     td = judge.touchdown
     judge.verdict = judge.verdict or verdict  # an interruption is the verdict

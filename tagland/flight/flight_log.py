@@ -1,0 +1,166 @@
+"""`flight.mcap`: the flight as Foxglove opens it, written with the Foxglove SDK; optionally live.
+
+A `FlightLog` is a sink of the one record step (`Telemetry(also=[log])`: every `StepRecord` of
+every path goes through `record`) plus the camera frames the path hands it (`frame`). Channels
+(schemas are Foxglove's own; JSON channels carry a JSON schema):
+
+| topic | schema | what |
+|---|---|---|
+| `/tf` | foxglove.FrameTransforms | map -> world (ENU -> NED), world -> vehicle, world -> deck, vehicle -> camera |
+| `/camera/image` | foxglove.CompressedImage | JPEG of every frame the pilot used (and every video frame when video is on) |
+| `/camera/calibration` | foxglove.CameraCalibration | the camera model, 1 Hz |
+| `/camera/annotations` | foxglove.ImageAnnotations | tag outlines and ids, the 11x11 grid, the selected cell |
+| `/scene` | foxglove.SceneUpdate | the board and the rover in the deck frame, 1 Hz |
+| `/pilot/status` | JSON | state, cell, commands, Pw, height estimate, tracked tag, descent rate |
+| `/autopilot` | JSON | mode, armed, landed, the setpoint |
+
+Log times are the flight's own clock (simulated seconds, or seconds since the flight started in
+`fly`) as nanoseconds, so a flight opens at t = 0 in Foxglove. `live=True` also serves every
+channel on Foxglove's WebSocket protocol (`foxglove.start_server`, loopback by default).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from tagland.flight import foxglove_messages as fm
+from tagland.flight.record import setpoint_kind
+from tagland.types import AttitudeSetpoint
+
+JPEG_QUALITY = 60  # measured: the default run's video frames at 60 keep flight.mcap near 20 MB
+SLOW_PERIOD_S = 1.0  # calibration and scene, for a viewer that joins late
+
+PILOT_SCHEMA = {
+    "type": "object", "title": "tagland.PilotStatus",
+    "properties": {
+        "state": {"type": "string"}, "cell_i": {"type": ["integer", "null"]}, "cell_j": {"type": ["integer", "null"]},
+        "command_pitch_deg": {"type": ["number", "null"]}, "command_roll_deg": {"type": ["number", "null"]},
+        "pixel_width": {"type": ["number", "null"]}, "height_estimate_m": {"type": ["number", "null"]},
+        "tracked_tag_id": {"type": ["integer", "null"]}, "descent_rate_m_s": {"type": ["number", "null"]},
+        "detections": {"type": ["integer", "null"]},
+    },
+}
+AUTOPILOT_SCHEMA = {
+    "type": "object", "title": "tagland.Autopilot",
+    "properties": {
+        "mode": {"type": ["string", "null"]}, "armed": {"type": ["boolean", "null"]},
+        "landed": {"type": ["boolean", "null"]}, "setpoint": {"type": "string"},
+        "sp_roll_deg": {"type": ["number", "null"]}, "sp_pitch_deg": {"type": ["number", "null"]},
+        "sp_yaw_deg": {"type": ["number", "null"]}, "sp_thrust": {"type": ["number", "null"]},
+    },
+}
+
+
+def _ns(t: float) -> int:
+    return max(0, int(round(float(t) * 1e9)))
+
+
+def _num(x):
+    return None if x is None or not np.isfinite(x) else float(x)
+
+
+class FlightLog:
+    def __init__(self, path: Path | str | None, camera, board, *, camera_offset_frd=(0.0, 0.0, 0.0),
+                 live: bool = False, live_host: str = "127.0.0.1", live_port: int = 8765,
+                 jpeg_quality: int = JPEG_QUALITY) -> None:
+        import foxglove
+        from foxglove.channels import (CameraCalibrationChannel, CompressedImageChannel, FrameTransformsChannel,
+                                       ImageAnnotationsChannel, SceneUpdateChannel)
+
+        self.camera, self.board = camera, board
+        self.camera_offset_frd = np.asarray(camera_offset_frd, dtype=np.float64)
+        self.jpeg_quality = jpeg_quality
+        self.ctx = foxglove.Context()  # this flight's own channels and sinks (a batch runs many flights)
+        self._writer = foxglove.open_mcap(str(path), context=self.ctx) if path is not None else None
+        self._server = None
+        if live:
+            try:
+                self._server = foxglove.start_server(name="tagland", host=live_host, port=live_port, context=self.ctx)
+            except Exception as exc:  # noqa: BLE001 -- the SDK raises its own errors for a port in use
+                from tagland.errors import UserError
+
+                self.close()
+                raise UserError(f"--foxglove {live_host}:{live_port}: cannot serve ({exc})") from None
+        c = self.ctx
+        self.tf = FrameTransformsChannel("/tf", context=c)
+        self.image = CompressedImageChannel("/camera/image", context=c)
+        self.calibration = CameraCalibrationChannel("/camera/calibration", context=c)
+        self.annotations = ImageAnnotationsChannel("/camera/annotations", context=c)
+        self.scene = SceneUpdateChannel("/scene", context=c)
+        self.pilot = foxglove.Channel("/pilot/status", schema=PILOT_SCHEMA, context=c)
+        self.autopilot = foxglove.Channel("/autopilot", schema=AUTOPILOT_SCHEMA, context=c)
+        self._slow_t: float | None = None
+        self.frames = 0
+
+    @classmethod
+    def for_sim_world(cls, world, path: Path | None, live: bool = False) -> "FlightLog":
+        """The log of a simulated flight: the world's camera, board and camera mount (renderer built)."""
+        if getattr(world, "camera", None) is None:
+            world.render_at(*world.camera_pose(), world.deck_pose())  # builds the renderer: camera, board
+        cam_pos, _ = world.camera_pose()
+        tr = world.truth()
+        offset = np.asarray(tr.R_ned_frd).T @ (np.asarray(cam_pos) - np.asarray(tr.pos_ned))  # body FRD
+        return cls(path, world.camera, world.board, camera_offset_frd=offset, live=live)
+
+    @property
+    def live_port(self) -> int | None:
+        return None if self._server is None else self._server.port
+
+    # ---- the record step ---------------------------------------------------------------------
+
+    def record(self, rec) -> None:
+        """One StepRecord: transforms, the pilot's status, the autopilot's mode and setpoint."""
+        from foxglove.messages import FrameTransforms
+
+        t, ns = rec.t, _ns(rec.t)
+        self._slow(t)
+        self.tf.log(FrameTransforms(transforms=fm.flight_transforms(rec, self.camera_offset_frd)), log_time=ns)
+        st = rec.status
+        if st is not None:
+            state = st.state.value if hasattr(st.state, "value") else str(st.state)
+            self.pilot.log({
+                "state": state, "cell_i": None if st.cell is None else int(st.cell[0]),
+                "cell_j": None if st.cell is None else int(st.cell[1]),
+                "command_pitch_deg": _num(st.command_pitch_deg), "command_roll_deg": _num(st.command_roll_deg),
+                "pixel_width": _num(st.pixel_width), "height_estimate_m": _num(st.height_estimate_m),
+                "tracked_tag_id": st.tracked_tag_id, "descent_rate_m_s": _num(st.descent_rate_m_s),
+                "detections": None if rec.observation is None else len(rec.observation.detections),
+            }, log_time=ns)
+        v, sp = rec.vehicle, rec.setpoint
+        if v is not None or sp is not None:
+            att = sp if isinstance(sp, AttitudeSetpoint) else None
+            self.autopilot.log({
+                "mode": None if v is None else v.mode.value, "armed": None if v is None else bool(v.armed),
+                "landed": None if v is None else bool(v.landed), "setpoint": setpoint_kind(sp),
+                "sp_roll_deg": None if att is None else float(np.degrees(att.roll)),
+                "sp_pitch_deg": None if att is None else float(np.degrees(att.pitch)),
+                "sp_yaw_deg": None if att is None else float(np.degrees(att.yaw)),
+                "sp_thrust": None if att is None else float(att.thrust),
+            }, log_time=ns)
+
+    def frame(self, t: float, gray: np.ndarray, detections=None, cell=None) -> None:
+        """One camera frame at its capture time `t`, with the tags found in it and the pilot's cell."""
+        ns = _ns(t)
+        self._slow(t)
+        self.image.log(fm.compressed_image(t, gray, self.jpeg_quality), log_time=ns)
+        h, w = gray.shape[:2]
+        self.annotations.log(fm.image_annotations(t, detections, cell, w, h), log_time=ns)
+        self.frames += 1
+
+    def _slow(self, t: float) -> None:
+        if self._slow_t is not None and t - self._slow_t < SLOW_PERIOD_S and t >= self._slow_t:
+            return
+        self._slow_t = t
+        ns = _ns(t)
+        self.calibration.log(fm.camera_calibration(t, self.camera), log_time=ns)
+        self.scene.log(fm.scene(t, self.board), log_time=ns)
+
+    def close(self) -> None:
+        if self._writer is not None:
+            self._writer.close()
+            self._writer = None
+        if self._server is not None:
+            self._server.stop()
+            self._server = None

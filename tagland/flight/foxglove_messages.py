@@ -1,0 +1,134 @@
+"""Foxglove messages of one flight instant: transforms, camera image and calibration, annotations, scene.
+
+Frames (Foxglove frame ids): `world` is world NED (the project's world frame); `map` is its ENU
+twin (x east, y north, z up), a fixed parent so Foxglove's 3D panel shows the flight the right
+way up; `vehicle` is body FRD; `deck` is the board frame (x forward, y right, z down, origin at
+the board centre on the deck top); `camera` is the camera's OpenCV frame (x right, y down, z out
+of the lens). Quaternions are (x, y, z, w) of the child frame in the parent frame.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from tagland.frames import euler_to_R, nadir_camera_rotation, quaternion_xyzw, yaw_matrix
+
+WORLD, MAP, VEHICLE, DECK, CAMERA = "world", "map", "vehicle", "deck", "camera"
+# ENU from NED: x_enu = east, y_enu = north, z_enu = -down
+R_MAP_FROM_WORLD = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
+
+
+def ts(t: float):
+    from foxglove.messages import Timestamp
+
+    t = max(0.0, float(t))
+    sec = int(math.floor(t))
+    return Timestamp(sec, min(999_999_999, int(round((t - sec) * 1e9))))
+
+
+def transform(t: float, parent: str, child: str, translation, R: np.ndarray):
+    from foxglove.messages import FrameTransform, Quaternion, Vector3
+
+    x, y, z = (float(v) for v in translation)
+    qx, qy, qz, qw = quaternion_xyzw(R)
+    return FrameTransform(timestamp=ts(t), parent_frame_id=parent, child_frame_id=child,
+                          translation=Vector3(x=x, y=y, z=z), rotation=Quaternion(x=qx, y=qy, z=qz, w=qw))
+
+
+def flight_transforms(rec, camera_offset_frd) -> list:
+    """world -> vehicle (truth if the path has it, else the autopilot's estimate), world -> deck
+    (simulator only), vehicle -> camera (the gimbal holds it nadir, turning with the heading)."""
+    t = rec.t
+    out = [transform(t, MAP, WORLD, (0.0, 0.0, 0.0), R_MAP_FROM_WORLD)]
+    tr, v = rec.truth, rec.vehicle
+    if tr is not None:
+        pos, R_wv = np.asarray(tr.pos_ned, dtype=np.float64), np.asarray(tr.R_ned_frd, dtype=np.float64)
+    elif v is not None:
+        pos, R_wv = np.asarray(v.position_ned, dtype=np.float64), euler_to_R(v.roll, v.pitch, v.yaw)
+    else:
+        return out
+    out.append(transform(t, WORLD, VEHICLE, pos, R_wv))
+    R_wc = nadir_camera_rotation(math.atan2(R_wv[1, 0], R_wv[0, 0]))  # the gimbal: level, turning with the heading
+    out.append(transform(t, VEHICLE, CAMERA, camera_offset_frd, R_wv.T @ R_wc))
+    if tr is not None:
+        ro = tr.rover
+        out.append(transform(t, WORLD, DECK, (ro.north, ro.east, tr.deck_down), yaw_matrix(ro.yaw)))
+    return out
+
+
+def compressed_image(t: float, gray: np.ndarray, quality: int):
+    import cv2
+    from foxglove.messages import CompressedImage
+
+    ok, buf = cv2.imencode(".jpg", gray, [cv2.IMWRITE_JPEG_QUALITY, int(quality)])
+    if not ok:
+        raise RuntimeError("JPEG encoding failed")
+    return CompressedImage(timestamp=ts(t), frame_id=CAMERA, data=buf.tobytes(), format="jpeg")
+
+
+def camera_calibration(t: float, camera):
+    from foxglove.messages import CameraCalibration
+
+    K = [float(v) for v in np.asarray(camera.K).reshape(-1)]
+    P = [K[0], K[1], K[2], 0.0, K[3], K[4], K[5], 0.0, K[6], K[7], K[8], 0.0]
+    D = [float(v) for v in camera.dist] or [0.0] * 5
+    return CameraCalibration(timestamp=ts(t), frame_id=CAMERA, width=int(camera.width), height=int(camera.height),
+                             distortion_model="plumb_bob", D=D, K=K, R=[1.0, 0, 0, 0, 1.0, 0, 0, 0, 1.0], P=P)
+
+
+def _color(r, g, b, a=1.0):
+    from foxglove.messages import Color
+
+    return Color(r=r, g=g, b=b, a=a)
+
+
+def image_annotations(t: float, detections, cell, width: int, height: int, grid_n: int = 11):
+    """Tag outlines and ids, the 11x11 matrix (Figure 4) and the pilot's selected cell."""
+    from foxglove.messages import ImageAnnotations, Point2, PointsAnnotation, PointsAnnotationType, TextAnnotation
+
+    stamp = ts(t)
+    grid = []
+    for i in range(1, grid_n):
+        x, y = i * width / grid_n - 0.5, i * height / grid_n - 0.5
+        grid += [Point2(x=x, y=-0.5), Point2(x=x, y=height - 0.5), Point2(x=-0.5, y=y), Point2(x=width - 0.5, y=y)]
+    points = [PointsAnnotation(timestamp=stamp, type=PointsAnnotationType.LineList, points=grid,
+                               outline_color=_color(1.0, 1.0, 1.0, 0.5), thickness=1.0)]
+    texts = []
+    if cell is not None:
+        i, j = cell
+        x0, y0 = i * width / grid_n - 0.5, j * height / grid_n - 0.5
+        x1, y1 = x0 + width / grid_n, y0 + height / grid_n
+        points.append(PointsAnnotation(
+            timestamp=stamp, type=PointsAnnotationType.LineLoop, thickness=2.0,
+            points=[Point2(x=x0, y=y0), Point2(x=x1, y=y0), Point2(x=x1, y=y1), Point2(x=x0, y=y1)],
+            outline_color=_color(1.0, 0.85, 0.0), fill_color=_color(1.0, 0.85, 0.0, 0.25)))
+    for d in detections or ():
+        corners = [Point2(x=float(x), y=float(y)) for x, y in d.corners]
+        points.append(PointsAnnotation(timestamp=stamp, type=PointsAnnotationType.LineLoop, points=corners,
+                                       outline_color=_color(0.0, 1.0, 0.0), thickness=2.0))
+        texts.append(TextAnnotation(timestamp=stamp, position=Point2(x=float(d.center[0]), y=float(d.center[1])),
+                                    text=f"id {d.tag_id}", font_size=14.0, text_color=_color(1.0, 0.2, 0.2),
+                                    background_color=_color(0.0, 0.0, 0.0, 0.5)))
+    return ImageAnnotations(points=points, texts=texts)
+
+
+def scene(t: float, board, rover_size=(3.2, 1.2, 0.5)):
+    """The board (white, with its tags in black) on top of the rover (grey), both in the deck frame."""
+    from foxglove.messages import CubePrimitive, Pose, Quaternion, SceneEntity, SceneUpdate, Vector3
+
+    def cube(x, y, z, sx, sy, sz, color):
+        return CubePrimitive(pose=Pose(position=Vector3(x=x, y=y, z=z), orientation=Quaternion(x=0, y=0, z=0, w=1)),
+                             size=Vector3(x=sx, y=sy, z=sz), color=color)
+
+    stamp = ts(t)
+    L, W, H = rover_size
+    rover = SceneEntity(timestamp=stamp, frame_id=DECK, id="rover", frame_locked=True,
+                        cubes=[cube(0.0, 0.0, H / 2 + 0.011, L, W, H, _color(0.35, 0.35, 0.4))])
+    board_cubes = [cube(0.0, 0.0, 0.005, board.length_m, board.width_m, 0.01, _color(0.95, 0.95, 0.95))]
+    for tag in board.tags:
+        board_cubes.append(cube(float(tag.center_xy[0]), float(tag.center_xy[1]), -0.001, tag.size_m, tag.size_m,
+                                0.002, _color(0.05, 0.05, 0.05)))
+    plate = SceneEntity(timestamp=stamp, frame_id=DECK, id="board", frame_locked=True, cubes=board_cubes)
+    return SceneUpdate(entities=[plate, rover])
