@@ -48,7 +48,8 @@ def test_same_seed_same_summary_with_or_without_video(tmp_path, monkeypatch):
     assert _stable(c) != _stable(a)
     out = tmp_path / "run"
     names = sorted(p.name for p in out.iterdir())
-    assert names == ["fig10_height.png", "fig11_attitude.png", "fig9_plan.png", "onboard.mp4", "summary.json", "telemetry.csv"]
+    assert names == ["fig10_height.png", "fig11_attitude.png", "fig9_plan.png", "flight.mcap", "onboard.mp4", "summary.json",
+                     "telemetry.csv"]
     assert json.loads((out / "summary.json").read_text())["seed"] == 5
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no temp dir left
     with av.open(str(out / "onboard.mp4")) as f:
