@@ -128,6 +128,15 @@ def _same_record_as_the_lockstep_simulator(tmp_path, mavlink_summary, fly_summar
     assert all(h == list(HEADER) for h in headers.values()), headers
     assert set(fly_summary) <= set(lockstep), set(fly_summary) - set(lockstep)
     assert set(mavlink_summary) <= set(lockstep), set(mavlink_summary) - set(lockstep)
+    from mcap.reader import make_reader
+
+    for name in ("lockstep", "sim", "fly"):  # flight.mcap from the same record step on every path
+        with open(tmp_path / name / "flight.mcap", "rb") as f:
+            mcap = make_reader(f).get_summary()
+        counts = {ch.topic: mcap.statistics.channel_message_counts.get(cid, 0) for cid, ch in mcap.channels.items()}
+        rows = len((tmp_path / name / "telemetry.csv").read_text().splitlines()) - 1
+        assert counts.get("/tf") == counts.get("/autopilot") == rows, (name, counts, rows)
+        assert name == "lockstep" or counts.get("/camera/image", 0) > 0, (name, counts)  # 2 s: still climbing
 
 
 def test_link_loss_the_simulated_vehicle_fails_safe_and_fly_exits(tmp_path):
