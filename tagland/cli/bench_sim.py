@@ -43,7 +43,7 @@ STAGES = {
     "tagland.sim.video:VideoWriter.write": "video",
     "tagland.sim.video:VideoWriter.close": "video",
     "tagland.flight.record:Telemetry.write_csv": "files",
-    "tagland.sim.figures:write_figures": "files",
+    "tagland.flight.figures:write_figures": "files",
     "tagland.flight.summary:write_summary": "files",
 }
 ORDER = ("physics", "flight_controller", "render", "detect", "observe", "pilot", "telemetry", "video", "files", "other")

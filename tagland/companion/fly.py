@@ -126,10 +126,11 @@ async def fly_async(cfg: FlyConfig, pilot_factory=None, say=None) -> dict:
                 summary["outcome_reason"] = f"{summary['outcome_reason']}; " + "; ".join(not_restored)
         summary["version"] = __version__
         summary["realtime"]["config"] = cfg.model_dump()
-        if tmp is not None and (tmp / "telemetry.csv").exists():
-            from tagland.companion.fly_figures import write_fly_figures
+        log = None if cfg.landing_target_only else loop.log
+        if tmp is not None and log is not None and log.rows:
+            from tagland.flight.figures import write_figures
 
-            write_fly_figures(tmp / "telemetry.csv", tmp)
+            write_figures(log, tmp, summary)
         if tmp is not None:
             write_summary(tmp, summary)
             publish(tmp, out)

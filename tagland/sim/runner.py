@@ -113,7 +113,7 @@ def simulate(scenario, out_dir: Path | None = None, *, video: bool = True,
         summary["real_time_factor"] = round(summary["sim_time_s"] / max(summary["wall_time_s"], 1e-9), 2)
         summary["cpu_time_s"] = round(time.process_time() - cpu0, 3)  # this process's CPU, all threads
         if tmp is not None:
-            from tagland.sim.figures import write_figures
+            from tagland.flight.figures import write_figures
 
             telem.write_csv(tmp / "telemetry.csv")
             write_figures(telem, tmp, summary)

@@ -1,10 +1,12 @@
-"""The paper's figures from a flight's telemetry (PNG, matplotlib Agg).
+"""The paper's figures from a flight's telemetry (PNG, matplotlib Agg), for every path.
 
 - fig9_plan.png: trajectories of the vehicle and the rover (its real track, as driven) in plan
   view (east right, north up), with the decoy tags on the ground;
 - fig10_height.png: vehicle height above ground and deck height (heave included) vs time, fault
   windows shaded;
 - fig11_attitude.png: roll and pitch vs time, measured and commanded.
+Where the telemetry has no truth (`tagland fly`) the vehicle is the autopilot's own estimate
+(`ap_*` columns) and the rover, unknown to a companion, is left out.
 """
 
 from __future__ import annotations
@@ -18,22 +20,29 @@ def write_figures(telem, out: Path, summary: dict) -> list[Path]:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    col = telem.column
+    def col(name):
+        return [float("nan") if v is None else v for v in telem.column(name)]
+
+    truth = any(v is not None for v in telem.column("n"))
+    own = "" if truth else "ap_"  # without truth: the autopilot's estimate
+    n, e, d = col(own + "n"), col(own + "e"), col(own + "d")
     t = col("t")
-    title = f"{summary['outcome']}  offset {summary['touchdown_offset_m']} m  seed {summary['seed']}"
+    title = (f"{summary['outcome']}  offset {summary.get('touchdown_offset_m')} m  seed {summary['seed']}" if truth
+             else f"{summary['outcome']}  (autopilot's estimate)")
     paths = []
 
     fig, ax = plt.subplots(figsize=(6, 6))
-    ax.plot(col("rover_e"), col("rover_n"), color="tab:orange", label="rover (board centre)")
-    ax.plot(col("e"), col("n"), color="tab:blue", label="vehicle")
-    ax.plot(col("e")[0], col("n")[0], "o", color="tab:blue", ms=4)
+    if truth:
+        ax.plot(col("rover_e"), col("rover_n"), color="tab:orange", label="rover (board centre)")
+    ax.plot(e, n, color="tab:blue", label="vehicle")
+    ax.plot(e[0], n[0], "o", color="tab:blue", ms=4)
     decoys = summary.get("decoys") or []
     if decoys:
         ax.plot([d["east"] for d in decoys], [d["north"] for d in decoys], "s", color="tab:red", ms=5, mfc="none",
                 label="decoy tags")
     if summary.get("touchdown_time_s") is not None:
         i = min(range(len(t)), key=lambda j: abs(t[j] - summary["touchdown_time_s"]))
-        ax.plot(col("e")[i], col("n")[i], "x", color="k", ms=8, label="touchdown")
+        ax.plot(e[i], n[i], "x", color="k", ms=8, label="touchdown")
     ax.set_xlabel("east (m)")
     ax.set_ylabel("north (m)")
     ax.set_aspect("equal", adjustable="datalim")
@@ -43,8 +52,9 @@ def write_figures(telem, out: Path, summary: dict) -> list[Path]:
     paths.append(_save(fig, out / "fig9_plan.png", plt))
 
     fig, ax = plt.subplots(figsize=(8, 4))
-    ax.plot(t, [-d for d in col("d")], label="vehicle height (m)")
-    ax.plot(t, [-d for d in col("deck_down")], "--", label="deck top (m)")
+    ax.plot(t, [-x for x in d], label="vehicle height (m)")
+    if truth:
+        ax.plot(t, [-x for x in col("deck_down")], "--", label="deck top (m)")
     _mark_first_detection(ax, summary)
     for f in summary.get("faults") or []:
         if f.get("fired"):
@@ -59,9 +69,8 @@ def write_figures(telem, out: Path, summary: dict) -> list[Path]:
 
     fig, axs = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
     for ax, name in zip(axs, ("roll", "pitch")):
-        ax.plot(t, col(f"{name}_deg"), label=f"{name} measured")
-        sp = col(f"sp_{name}_deg")
-        ax.plot(t, [float("nan") if v is None else v for v in sp], "--", label=f"{name} commanded (offboard)")
+        ax.plot(t, col(f"{own}{name}_deg"), label=f"{name} measured")
+        ax.plot(t, col(f"sp_{name}_deg"), "--", label=f"{name} commanded (offboard)")
         _mark_first_detection(ax, summary)
         ax.set_ylabel(f"{name} (deg)")
         ax.grid(True, alpha=0.3)
