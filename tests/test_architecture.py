@@ -56,6 +56,7 @@ def test_no_import_cycle():
 
 @pytest.mark.parametrize("lower, upper", [
     ("tagland.sim", "tagland.companion"),  # the simulator never needs the companion computer's path
+    ("tagland.companion", "tagland.sim"),  # ... nor does fly need the simulator
     ("tagland.flight", "tagland.sim"),  # the flight core sits below the three paths
     ("tagland.flight", "tagland.companion"),
     ("tagland.control", "tagland.sim"),  # the pilot knows nothing of who flies it
