@@ -15,6 +15,7 @@ from tagland.frames import (
     heading_to_ned,
     nadir_camera_rotation,
     ned_to_heading,
+    quaternion_xyzw,
     yaw_matrix,
 )
 
@@ -50,3 +51,21 @@ def test_euler_round_trip(roll, pitch, yaw):
     R = euler_to_R(roll, pitch, yaw)
     assert np.allclose(euler_to_R(*R_to_euler(R)), R, atol=1e-9)
     assert euler_to_R(0.0, 0.3, 0.0)[2, 0] < 0  # nose up: body forward points up (negative down)
+
+
+def _R_of_quaternion(x, y, z, w):
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                     [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+                     [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+
+
+@given(angle, st.floats(-1.5, 1.5), angle)
+def test_quaternion_round_trip(roll, pitch, yaw):
+    """The flight log's quaternions (x, y, z, w): unit, w >= 0, the same rotation (every branch of
+    Shepperd's method: half turns included)."""
+    for R in (euler_to_R(roll, pitch, yaw), euler_to_R(roll, pitch, yaw) @ np.diag([1.0, -1.0, -1.0]),
+              euler_to_R(roll, pitch, yaw) @ np.diag([-1.0, 1.0, -1.0]), np.diag([-1.0, -1.0, 1.0])):
+        q = quaternion_xyzw(R)
+        assert math.isclose(sum(v * v for v in q), 1.0, abs_tol=1e-12) and q[3] >= 0
+        assert np.allclose(_R_of_quaternion(*q), R, atol=1e-9)
+    assert quaternion_xyzw(yaw_matrix(0.5))[2] > 0  # yaw right (about world down) is +z

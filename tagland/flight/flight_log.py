@@ -6,7 +6,8 @@ every path goes through `record`) plus the camera frames the path hands it (`fra
 
 | topic | schema | what |
 |---|---|---|
-| `/tf` | foxglove.FrameTransforms | map -> world (ENU -> NED), world -> vehicle, world -> deck, vehicle -> camera |
+| `/tf` | foxglove.FrameTransforms | world -> vehicle, world -> deck, vehicle -> camera, every record |
+| `/tf_static` | foxglove.FrameTransforms | map -> world (ENU -> NED), 1 Hz |
 | `/camera/image` | foxglove.CompressedImage | JPEG of every frame the pilot used (and every video frame when video is on) |
 | `/camera/calibration` | foxglove.CameraCalibration | the camera model, 1 Hz |
 | `/camera/annotations` | foxglove.ImageAnnotations | tag outlines and ids, the 11x11 grid, the selected cell |
@@ -21,6 +22,7 @@ channel on Foxglove's WebSocket protocol (`foxglove.start_server`, loopback by d
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -30,25 +32,27 @@ from tagland.flight.record import setpoint_kind
 from tagland.types import AttitudeSetpoint
 
 JPEG_QUALITY = 60  # measured: the default run's video frames at 60 keep flight.mcap near 20 MB
-SLOW_PERIOD_S = 1.0  # calibration and scene, for a viewer that joins late
+SLOW_PERIOD_S = 1.0  # the fixed map frame, calibration and scene, for a viewer that joins late
 
+# One type a field: Foxglove's JSON-schema reader refuses unions such as ["number", "null"] (the
+# channel is then dropped), so a value that is unknown this instant is left out of the message.
 PILOT_SCHEMA = {
     "type": "object", "title": "tagland.PilotStatus",
     "properties": {
-        "state": {"type": "string"}, "cell_i": {"type": ["integer", "null"]}, "cell_j": {"type": ["integer", "null"]},
-        "command_pitch_deg": {"type": ["number", "null"]}, "command_roll_deg": {"type": ["number", "null"]},
-        "pixel_width": {"type": ["number", "null"]}, "height_estimate_m": {"type": ["number", "null"]},
-        "tracked_tag_id": {"type": ["integer", "null"]}, "descent_rate_m_s": {"type": ["number", "null"]},
-        "detections": {"type": ["integer", "null"]},
+        "state": {"type": "string"}, "cell_i": {"type": "integer"}, "cell_j": {"type": "integer"},
+        "command_pitch_deg": {"type": "number"}, "command_roll_deg": {"type": "number"},
+        "pixel_width": {"type": "number"}, "height_estimate_m": {"type": "number"},
+        "tracked_tag_id": {"type": "integer"}, "descent_rate_m_s": {"type": "number"},
+        "detections": {"type": "integer"},
     },
 }
 AUTOPILOT_SCHEMA = {
     "type": "object", "title": "tagland.Autopilot",
     "properties": {
-        "mode": {"type": ["string", "null"]}, "armed": {"type": ["boolean", "null"]},
-        "landed": {"type": ["boolean", "null"]}, "setpoint": {"type": "string"},
-        "sp_roll_deg": {"type": ["number", "null"]}, "sp_pitch_deg": {"type": ["number", "null"]},
-        "sp_yaw_deg": {"type": ["number", "null"]}, "sp_thrust": {"type": ["number", "null"]},
+        "mode": {"type": "string"}, "armed": {"type": "boolean"},
+        "landed": {"type": "boolean"}, "setpoint": {"type": "string"},
+        "sp_roll_deg": {"type": "number"}, "sp_pitch_deg": {"type": "number"},
+        "sp_yaw_deg": {"type": "number"}, "sp_thrust": {"type": "number"},
     },
 }
 
@@ -57,8 +61,12 @@ def _ns(t: float) -> int:
     return max(0, int(round(float(t) * 1e9)))
 
 
+def _known(fields: dict) -> dict:
+    return {k: v for k, v in fields.items() if v is not None}
+
+
 def _num(x):
-    return None if x is None or not np.isfinite(x) else float(x)
+    return None if x is None or not math.isfinite(x) else float(x)
 
 
 class FlightLog:
@@ -85,6 +93,7 @@ class FlightLog:
                 raise UserError(f"--foxglove {live_host}:{live_port}: cannot serve ({exc})") from None
         c = self.ctx
         self.tf = FrameTransformsChannel("/tf", context=c)
+        self.tf_static = FrameTransformsChannel("/tf_static", context=c)
         self.image = CompressedImageChannel("/camera/image", context=c)
         self.calibration = CameraCalibrationChannel("/camera/calibration", context=c)
         self.annotations = ImageAnnotationsChannel("/camera/annotations", context=c)
@@ -120,25 +129,25 @@ class FlightLog:
         st = rec.status
         if st is not None:
             state = st.state.value if hasattr(st.state, "value") else str(st.state)
-            self.pilot.log({
+            self.pilot.log(_known({
                 "state": state, "cell_i": None if st.cell is None else int(st.cell[0]),
                 "cell_j": None if st.cell is None else int(st.cell[1]),
                 "command_pitch_deg": _num(st.command_pitch_deg), "command_roll_deg": _num(st.command_roll_deg),
                 "pixel_width": _num(st.pixel_width), "height_estimate_m": _num(st.height_estimate_m),
                 "tracked_tag_id": st.tracked_tag_id, "descent_rate_m_s": _num(st.descent_rate_m_s),
                 "detections": None if rec.observation is None else len(rec.observation.detections),
-            }, log_time=ns)
+            }), log_time=ns)
         v, sp = rec.vehicle, rec.setpoint
         if v is not None or sp is not None:
             att = sp if isinstance(sp, AttitudeSetpoint) else None
-            self.autopilot.log({
+            self.autopilot.log(_known({
                 "mode": None if v is None else v.mode.value, "armed": None if v is None else bool(v.armed),
                 "landed": None if v is None else bool(v.landed), "setpoint": setpoint_kind(sp),
                 "sp_roll_deg": None if att is None else float(np.degrees(att.roll)),
                 "sp_pitch_deg": None if att is None else float(np.degrees(att.pitch)),
                 "sp_yaw_deg": None if att is None else float(np.degrees(att.yaw)),
                 "sp_thrust": None if att is None else float(att.thrust),
-            }, log_time=ns)
+            }), log_time=ns)
 
     def frame(self, t: float, gray: np.ndarray, detections=None, cell=None) -> None:
         """One camera frame at its capture time `t`, with the tags found in it and the pilot's cell."""
@@ -150,10 +159,13 @@ class FlightLog:
         self.frames += 1
 
     def _slow(self, t: float) -> None:
+        from foxglove.messages import FrameTransforms
+
         if self._slow_t is not None and t - self._slow_t < SLOW_PERIOD_S and t >= self._slow_t:
             return
         self._slow_t = t
         ns = _ns(t)
+        self.tf_static.log(FrameTransforms(transforms=fm.static_transforms(t)), log_time=ns)
         self.calibration.log(fm.camera_calibration(t, self.camera), log_time=ns)
         self.scene.log(fm.scene(t, self.board), log_time=ns)
 

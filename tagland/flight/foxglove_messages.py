@@ -28,33 +28,38 @@ def ts(t: float):
     return Timestamp(sec, min(999_999_999, int(round((t - sec) * 1e9))))
 
 
-def transform(t: float, parent: str, child: str, translation, R: np.ndarray):
+def transform(stamp, parent: str, child: str, translation, R: np.ndarray):
+    """One FrameTransform at `stamp` (a foxglove Timestamp: one per instant, shared by its transforms)."""
     from foxglove.messages import FrameTransform, Quaternion, Vector3
 
     x, y, z = (float(v) for v in translation)
     qx, qy, qz, qw = quaternion_xyzw(R)
-    return FrameTransform(timestamp=ts(t), parent_frame_id=parent, child_frame_id=child,
+    return FrameTransform(timestamp=stamp, parent_frame_id=parent, child_frame_id=child,
                           translation=Vector3(x=x, y=y, z=z), rotation=Quaternion(x=qx, y=qy, z=qz, w=qw))
+
+
+def static_transforms(t: float) -> list:
+    """map -> world (ENU -> NED): fixed, so it goes on `/tf_static` at the slow rate, not every record."""
+    return [transform(ts(t), MAP, WORLD, (0.0, 0.0, 0.0), R_MAP_FROM_WORLD)]
 
 
 def flight_transforms(rec, camera_offset_frd) -> list:
     """world -> vehicle (truth if the path has it, else the autopilot's estimate), world -> deck
     (simulator only), vehicle -> camera (the gimbal holds it nadir, turning with the heading)."""
-    t = rec.t
-    out = [transform(t, MAP, WORLD, (0.0, 0.0, 0.0), R_MAP_FROM_WORLD)]
+    stamp, out = ts(rec.t), []
     tr, v = rec.truth, rec.vehicle
     if tr is not None:
-        pos, R_wv = np.asarray(tr.pos_ned, dtype=np.float64), np.asarray(tr.R_ned_frd, dtype=np.float64)
+        pos, R_wv = tr.pos_ned, np.asarray(tr.R_ned_frd, dtype=np.float64)
     elif v is not None:
-        pos, R_wv = np.asarray(v.position_ned, dtype=np.float64), euler_to_R(v.roll, v.pitch, v.yaw)
+        pos, R_wv = v.position_ned, euler_to_R(v.roll, v.pitch, v.yaw)
     else:
         return out
-    out.append(transform(t, WORLD, VEHICLE, pos, R_wv))
+    out.append(transform(stamp, WORLD, VEHICLE, pos, R_wv))
     R_wc = nadir_camera_rotation(math.atan2(R_wv[1, 0], R_wv[0, 0]))  # the gimbal: level, turning with the heading
-    out.append(transform(t, VEHICLE, CAMERA, camera_offset_frd, R_wv.T @ R_wc))
+    out.append(transform(stamp, VEHICLE, CAMERA, camera_offset_frd, R_wv.T @ R_wc))
     if tr is not None:
         ro = tr.rover
-        out.append(transform(t, WORLD, DECK, (ro.north, ro.east, tr.deck_down), yaw_matrix(ro.yaw)))
+        out.append(transform(stamp, WORLD, DECK, (ro.north, ro.east, tr.deck_down), yaw_matrix(ro.yaw)))
     return out
 
 

@@ -16,6 +16,7 @@ from tagland.sim.runner import simulate
 
 EXPECTED = {
     "/tf": "foxglove.FrameTransforms",
+    "/tf_static": "foxglove.FrameTransforms",
     "/camera/image": "foxglove.CompressedImage",
     "/camera/calibration": "foxglove.CameraCalibration",
     "/camera/annotations": "foxglove.ImageAnnotations",
@@ -63,7 +64,7 @@ def test_flight_mcap_channels_counts_and_times(flight):
     counts = {topic: n for topic, (_, n) in channels.items()}
     assert counts["/tf"] == counts["/autopilot"] == counts["/pilot/status"] == len(rows)
     assert counts["/camera/image"] == counts["/camera/annotations"] > 30  # the pilot's frames at 10 Hz
-    assert counts["/camera/calibration"] == counts["/scene"] >= math.floor(summary["sim_time_s"])  # 1 Hz
+    assert counts["/camera/calibration"] == counts["/scene"] == counts["/tf_static"] >= math.floor(summary["sim_time_s"])  # 1 Hz
     # the flight's own clock: from 0 to the end of the flight, never backwards on any channel
     last: dict[str, int] = {}
     for topic, t, _ in messages:
@@ -82,7 +83,7 @@ def test_flight_mcap_transforms_match_telemetry(flight):
     assert len(tfs) == len(rows)
     for row, msg in list(zip(rows, tfs))[::25]:
         by_child = {tf.child_frame_id: tf for tf in msg.transforms}
-        assert set(by_child) == {"world", "vehicle", "deck", "camera"}
+        assert set(by_child) == {"vehicle", "deck", "camera"}
         v = by_child["vehicle"].translation
         assert (v.x, v.y, v.z) == pytest.approx((float(row["n"]), float(row["e"]), float(row["d"])), abs=1e-3)
         assert by_child["vehicle"].timestamp.seconds + by_child["vehicle"].timestamp.nanos * 1e-9 == \
@@ -140,3 +141,26 @@ def test_live_log_serves_on_loopback(tmp_path):
     finally:
         log.close()
     assert (tmp_path / "f.mcap").stat().st_size > 0
+
+
+@pytest.mark.slow  # a closed-loop flight (14 s simulated)
+def test_json_channels_one_type_a_field(flight):
+    """Foxglove's JSON-schema reader takes one type per field (a union such as ["number", "null"]
+    drops the channel): every schema field has one type, and every value sent is of that type."""
+    from mcap.reader import make_reader
+
+    out, _ = flight
+    kinds = {"string": str, "integer": int, "number": (int, float), "boolean": bool}
+    seen: dict[str, set] = {}
+    with open(out / "flight.mcap", "rb") as f:
+        for schema, channel, message in make_reader(f).iter_messages():
+            if channel.message_encoding != "json":
+                continue
+            props = json.loads(schema.data)["properties"]
+            assert all(isinstance(p["type"], str) for p in props.values()), channel.topic
+            for key, value in json.loads(message.data).items():
+                expected = kinds[props[key]["type"]]
+                assert isinstance(value, expected) and not (expected is int and isinstance(value, bool)), (key, value)
+                seen.setdefault(channel.topic, set()).add(key)
+    assert {"state", "height_estimate_m", "cell_i"} <= seen["/pilot/status"]
+    assert {"mode", "armed", "sp_thrust"} <= seen["/autopilot"]
