@@ -170,9 +170,15 @@ class FlightLog:
         self.scene.log(fm.scene(t, self.board), log_time=ns)
 
     def close(self) -> None:
-        if self._writer is not None:
-            self._writer.close()
-            self._writer = None
-        if self._server is not None:
-            self._server.stop()
-            self._server = None
+        """Finish the file (and stop the live server). The SDK reports a failed write, such as a full
+        disk, as its own RuntimeError when the file is finished: raised here as the OSError it is."""
+        writer, self._writer = self._writer, None
+        try:
+            if writer is not None:
+                writer.close()
+        except RuntimeError as exc:
+            raise OSError(f"flight.mcap: {exc}") from None
+        finally:
+            if self._server is not None:
+                self._server.stop()
+                self._server = None
