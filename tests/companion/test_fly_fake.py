@@ -90,11 +90,21 @@ def test_camera_stall_is_levelled_then_held(tmp_path):
         assert abs(vehicle.ap.target[0]) < 1e-6  # the last attitude it was sent is level
 
 
-def test_link_loss_vehicle_fails_safe_and_fly_exits_cleanly(tmp_path):
+def test_link_loss_vehicle_fails_safe_and_fly_exits_cleanly(tmp_path, monkeypatch):
     vport, cport = free_udp_port(), free_udp_port()
     pilot = ScriptedPilot()
+    marks = {}
+    # The flight loop's end is when fly starts drawing its figures: timing fly's return instead would
+    # add the figures' CPU time, seconds on a loaded machine, to what the bound is about.
+    import tagland.flight.figures as figures
+    draw = figures.write_figures
+
+    def timed_draw(*args, **kwargs):
+        marks.setdefault("loop_ended", time.monotonic())
+        return draw(*args, **kwargs)
+
+    monkeypatch.setattr(figures, "write_figures", timed_draw)
     with UdpProxy(vport, cport) as proxy, ServedFake(vport) as vehicle, SyntheticCamera() as cam:
-        marks = {}
 
         def cut():
             if _when(lambda: vehicle.ap.mode == FlightMode.OFFBOARD, 15.0):
@@ -111,13 +121,13 @@ def test_link_loss_vehicle_fails_safe_and_fly_exits_cleanly(tmp_path):
         th.join(timeout=6)
     assert "\n" not in str(err.value)
     assert marks.get("hold") is not None, "the vehicle did not fail safe"
-    print(f"\nlink cut: vehicle in HOLD after {marks['hold'] - marks['cut']:.2f} s, fly ended after "
-          f"{ended - marks['cut']:.2f} s: {err.value}")
+    print(f"\nlink cut: vehicle in HOLD after {marks['hold'] - marks['cut']:.2f} s, fly's loop ended after "
+          f"{marks['loop_ended'] - marks['cut']:.2f} s, fly returned after {ended - marks['cut']:.2f} s: {err.value}")
     assert 0.8 < marks["hold"] - marks["cut"] < 1.6  # PX4's COM_OF_LOSS_T = 1 s
     assert vehicle.server.failsafes and vehicle.server.failsafes[0].action == FlightMode.HOLD
-    assert ended - marks["cut"] < 8.0  # MAVSDK's heartbeat timeout, then fly ends
+    assert marks["loop_ended"] - marks["cut"] < 8.0  # MAVSDK's heartbeat timeout, then fly's loop ends
     summary = json.loads((tmp_path / "fly" / "summary.json").read_text())
-    assert summary["outcome"] == "link_lost" and ended - t0 < 30
+    assert summary["outcome"] == "link_lost" and marks["loop_ended"] - t0 < 30
 
 
 def test_ctrl_c_levels_and_leaves_offboard_into_hold(tmp_path):
