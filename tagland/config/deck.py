@@ -113,8 +113,9 @@ class DeckLawConfig(StrictModel):
                                    "(+ 2 sigma) lies this far inside the deck's edges, m.")
     commit_radius_m: float = Field(0.3, gt=0.0, le=20.0, description="... and (+ 2 sigma) within this of the "
                                    "deck centre, m (the along-deck margin alone let it commit 1 m off).")
-    commit_max_tilt_deg: float = Field(15.0, gt=0.0, le=60.0, description="... and only while the vehicle leans "
-                                       "less than this: a gust leaning it waits for a lull, deg.")
+    commit_max_tilt_deg: float = Field(10.0, gt=0.0, le=60.0, description="... and only while the vehicle leans "
+                                       "less than this beyond what keeping pace needs: a gust leaning it waits for a "
+                                       "lull, deg (an absolute 15 deg never let it commit on a 3 m/s circle).")
     final_abort_offset_m: float = Field(0.5, gt=0.0, le=20.0, description="Committed, the predicted touchdown "
                                         "this far from the centre above go_around_final_min_m: go around, m.")
     final_correction_tilt_deg: float = Field(8.0, ge=0.0, le=60.0, description="Committed, the tilt is clamped to "

@@ -172,8 +172,8 @@ class DeckLaw:
         if g["age"] > d.fresh_s or g["need"] > self.tilt_limit_deg:
             return None
         tilt = _tilt_deg(veh)
-        if tilt > d.commit_max_tilt_deg:
-            return None  # a gust (or a correction) leans the vehicle: wait for a lull
+        if tilt - g["need"] > d.commit_max_tilt_deg:
+            return None  # a gust (or a correction) leans it beyond what keeping pace needs: wait for a lull
         along, across = self._touchdown_point(g)
         k = 2.0 * g["sigma"]
         if abs(across) + k > d.deck_half_width_m - d.commit_margin_m:

@@ -33,9 +33,16 @@ def test_commits_over_the_centre_level_and_fresh():
 def test_no_commit_while_a_gust_leans_the_vehicle():
     law = _law()
     lim = law.config.deck.commit_max_tilt_deg
-    assert law._commit_reason(_g(), _veh(roll_deg=lim - 2)) is not None
-    assert law._commit_reason(_g(), _veh(roll_deg=lim + 2)) is None
-    assert law._commit_reason(_g(), _veh(roll_deg=0.8 * lim, pitch_deg=0.8 * lim)) is None  # the tilt, not each axis
+    need = 5.0
+    assert law._commit_reason(_g(need=need), _veh(roll_deg=need + lim - 2)) is not None
+    assert law._commit_reason(_g(need=need), _veh(roll_deg=need + lim + 2)) is None
+    both = 0.8 * (need + lim)
+    assert law._commit_reason(_g(need=need), _veh(roll_deg=both, pitch_deg=both)) is None  # the tilt, not each axis
+
+
+def test_a_fast_deck_that_needs_a_lean_can_still_be_committed_to():
+    law = _law()
+    assert law._commit_reason(_g(need=22.0), _veh(pitch_deg=-24.0)) is not None  # a 3 m/s circle: 22 deg to keep pace
 
 
 def test_no_commit_far_along_the_deck_nor_on_a_stale_or_steep_deck():
