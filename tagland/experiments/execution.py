@@ -101,13 +101,19 @@ class LocalPool:
         self._new()
 
     def close(self) -> None:
-        procs = list(getattr(self.executor, "_processes", {}).values())  # no public API before 3.14
+        procs = list((getattr(self.executor, "_processes", None) or {}).values())  # no public API before 3.14
+        manager = getattr(self.executor, "_executor_manager_thread", None)
         self.executor.shutdown(wait=False, cancel_futures=True)
         for p in procs:
             if p.is_alive():
                 p.terminate()
         for p in procs:
             p.join(timeout=5)
+        # Let the executor's manager thread close its pipes now, with its workers gone: left running,
+        # it races the interpreter's exit hook, which on CPython 3.11 can write to a pipe the thread
+        # just closed and print an "OSError: Bad file descriptor" traceback after a Ctrl-C.
+        if manager is not None:
+            manager.join(timeout=5)
 
 
 class DaskPool:
