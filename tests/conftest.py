@@ -1,9 +1,25 @@
-"""Suite-wide settings: under CI, hypothesis explores a fixed sequence of examples (reproducible runs)."""
+"""Suite-wide settings and fixtures: under CI, hypothesis explores a fixed sequence of examples (reproducible runs)."""
 
 import os
 
+import pytest
 from hypothesis import settings
 
 settings.register_profile("ci", derandomize=True, print_blob=True)
 if os.environ.get("CI"):
     settings.load_profile("ci")
+
+
+@pytest.fixture(scope="module")
+def video(tmp_path_factory):
+    """A 1 s, 64x48 MJPG clip: a camera source `fly` can open (the fly and fuzz tests)."""
+    import cv2
+    import numpy as np
+
+    path = tmp_path_factory.mktemp("cam") / "clip.avi"
+    w = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"MJPG"), 30.0, (64, 48))
+    for i in range(30):
+        w.write(np.full((48, 64, 3), i * 5, np.uint8))
+    w.release()
+    assert path.stat().st_size > 0
+    return str(path)

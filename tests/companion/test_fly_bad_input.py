@@ -4,24 +4,10 @@ from __future__ import annotations
 
 import socket
 
-import numpy as np
 import pytest
 
 from tagland.cli.main import main
 from tests.companion.fake_vehicle import ServedFake, free_udp_port
-
-
-@pytest.fixture(scope="module")
-def video(tmp_path_factory):
-    import cv2
-
-    path = tmp_path_factory.mktemp("cam") / "clip.avi"
-    w = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"MJPG"), 30.0, (64, 48))
-    for i in range(30):
-        w.write(np.full((48, 64, 3), i * 5, np.uint8))
-    w.release()
-    assert path.stat().st_size > 0
-    return str(path)
 
 
 def _run(capsys, argv):

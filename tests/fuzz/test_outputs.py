@@ -16,7 +16,6 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from tests.fuzz import tally
@@ -32,18 +31,6 @@ def _leftovers(parent: Path) -> list[str]:
 def _one_error_line(stderr: str) -> bool:
     lines = [x for x in stderr.strip().splitlines() if x.strip()]
     return len(lines) == 1 and lines[0].startswith("tagland: error:") and len(lines[0]) <= 320
-
-
-@pytest.fixture(scope="module")
-def video(tmp_path_factory):
-    import cv2
-
-    path = tmp_path_factory.mktemp("cam") / "clip.avi"
-    w = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"MJPG"), 30.0, (64, 48))
-    for i in range(30):
-        w.write(np.full((48, 64, 3), i * 5, np.uint8))
-    w.release()
-    return str(path)
 
 
 def _someone_elses(tmp_path: Path, kind: str) -> Path:
