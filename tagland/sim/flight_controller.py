@@ -52,7 +52,8 @@ from tagland.types import FlightMode, VehicleState
 # PX4's loop rates as PX4 SITL runs them on Gazebo Classic, whose worlds step at 250 Hz and whose
 # IMU plugin publishes every step: the rate and attitude loops run on each gyro sample (250 Hz),
 # position control on each EKF2 output (EKF2_PREDICT_US 10 ms rounded to whole 4 ms IMU samples:
-# every 3rd, 83.3 Hz). The physics runs at 500 Hz and holds the motor commands in between.
+# every 3rd, 83.3 Hz). The physics steps at the same 250 Hz (sim/runner.py PHYSICS_HZ); a faster
+# physics rate holds the motor commands between rate-loop updates.
 RATE_HZ = 250.0
 POSITION_EVERY = 3
 POSITION_HZ = RATE_HZ / POSITION_EVERY

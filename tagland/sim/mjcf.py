@@ -35,7 +35,7 @@ def _f(v) -> str:
     return " ".join(f"{float(x):.9g}" for x in np.ravel(v))
 
 
-def build_mjcf(p: HexacopterParams, board_size=(3.0, 1.0), timestep: float = 0.002) -> str:
+def build_mjcf(p: HexacopterParams, board_size=(3.0, 1.0), timestep: float = 0.004) -> str:
     I = np.array(p.inertia_flu)
     full = [I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]]
     x0, x1 = p.skid_x_center - p.skid_half_length, p.skid_x_center + p.skid_half_length
@@ -56,6 +56,8 @@ def build_mjcf(p: HexacopterParams, board_size=(3.0, 1.0), timestep: float = 0.0
     spawn_z = -p.gear_bottom_flu + 0.002
     bl, bw = board_size
     rl, rw, rh = ROVER_SIZE
+    # solref's 10 ms contact time constant stays above MuJoCo's floor of two steps (8 ms at 250 Hz),
+    # which MuJoCo would otherwise raise it to: the contacts are the same at 250 and 500 Hz.
     return f"""<mujoco model="tagland">
   <compiler angle="radian" inertiafromgeom="false"/>
   <option timestep="{timestep}" gravity="0 0 {-p.gravity}" integrator="implicitfast" cone="elliptic"/>

@@ -71,11 +71,11 @@ class Judge:
             x, y = tr.offset_in_deck_frame()
             self.touchdown = {
                 "t": tr.t, "on_deck": tr.gear_on_deck, "offset_xy": (x, y), "offset": math.hypot(x, y),
-                "vertical_speed": float(tr.vel_ned[2]),
+                "vertical_speed": tr.approach_vel_down,  # before the contact step's impulse
             }
-            if tr.vel_ned[2] > CRASH_SPEED_M_S:
+            if tr.approach_vel_down > CRASH_SPEED_M_S:
                 where = "deck" if tr.gear_on_deck else "ground"
-                return self._end(Outcome.CRASHED, f"hit the {where} at {tr.vel_ned[2]:.1f} m/s")
+                return self._end(Outcome.CRASHED, f"hit the {where} at {tr.approach_vel_down:.1f} m/s")
         if self.airborne:
             self.contact_since = (self.contact_since if self.contact_since is not None else tr.t) if contact else None
             at_rest = contact and (not armed or tr.t - self.contact_since >= self.rest_s)

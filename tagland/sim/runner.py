@@ -3,7 +3,8 @@
     simulate(scenario, out_dir=None, *, video=True, progress=None) -> summary dict
 
 Built on `tagland.sim.world.SimWorld` (the same simulator `tagland sim --mavlink` serves):
-- physics at `PHYSICS_HZ` (500 Hz): rover, autopilot cascade, motors, rigid body, contacts;
+- physics at `PHYSICS_HZ` (250 Hz, PX4's Gazebo Classic step): rover, autopilot cascade, motors,
+  rigid body, contacts;
 - camera frames at 30 Hz: the gimbal camera's pose is captured at each frame time;
 - the pilot at 10 Hz (every 0.1 s, the paper's loop): it processes the newest frame the vision
   link has delivered (rendered, detected by the tracking detector, turned into an Observation;
@@ -50,10 +51,12 @@ from tagland.sim.world import SimWorld
 from tagland.sim.world_effects import WorldEffects
 from tagland.types import PilotState
 
-PHYSICS_HZ = 500.0
+# PX4 SITL's Gazebo Classic worlds step at <max_step_size>0.004</max_step_size>, 250 Hz
+# (PX4/PX4-SITL_gazebo-classic worlds/empty.world), and its rate loop runs on every step's IMU sample.
+PHYSICS_HZ = 250.0
 PILOT_PERIOD_S = 0.1
 TELEMETRY_HZ = 50.0
-JUDGE_EVERY = 5  # physics steps between outcome checks while nothing touches
+JUDGE_HZ = 50.0  # outcome checks while nothing touches (every contact step is judged)
 HISTORY_HZ = 50.0  # autopilot states the core keeps for the pilot to place late frames (Observation.vehicle_history)
 
 
@@ -160,6 +163,7 @@ def _run(sc, pcfg, world, pilot, detect, frames, telem, log, apply_setpoint, bui
     pilot_every = round(PILOT_PERIOD_S / dt)
     telem_every = round(1.0 / (TELEMETRY_HZ * dt))
     prog_every = round(0.5 / dt)
+    judge_every = round(1.0 / (JUDGE_HZ * dt))
     n_max = math.ceil(sc.max_duration / dt)
     limits = GuardLimits.from_px4(lambda name, default: fc.px4[name] if name in fc.px4 else default)
     core = FlightCore(pilot, telem, record_each_step=False, guard=TouchdownGuard(limits))
@@ -216,8 +220,8 @@ def _run(sc, pcfg, world, pilot, detect, frames, telem, log, apply_setpoint, bui
             writer.write(overlay.frame(frames.image(k), dets, k / FRAME_RATE_HZ, status, fc))
             if log is not None:
                 log.frame(k / FRAME_RATE_HZ, frames.image(k), dets, status.cell)
-        if n % telem_every == 0 or world.in_contact or n % JUDGE_EVERY == 0:
-            tr = world.truth()  # judged every contact step (touchdown is exact) and at 100 Hz
+        if n % telem_every == 0 or world.in_contact or n % judge_every == 0:
+            tr = world.truth()  # judged every contact step (touchdown is exact) and at JUDGE_HZ
             if telem is not None and n % telem_every == 0:
                 core.record(tr.t, fc.state(), tr, effects.row())
             verdict = judge.update(tr, fc.armed, status.state, core.first_detection_s is not None)

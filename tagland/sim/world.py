@@ -5,7 +5,7 @@ time) and the real-time MAVLink vehicle (`tagland sim --mavlink`). API:
 
     world = SimWorld(scenario)          # tagland.config.scenario.ScenarioConfig
     world.autopilot                     # FlightController, a tagland.flight.autopilot.Autopilot
-    world.step_physics(n=1)             # n physics steps of world.dt (default 1/500 s)
+    world.step_physics(n=1)             # n physics steps of world.dt (default 1/250 s, PX4's Gazebo step)
     world.advance(t)                    # step until world.time >= t
     world.time                          # simulated seconds since start
     world.truth()                       # Truth: vehicle and rover ground truth (world NED)
@@ -77,6 +77,10 @@ class Truth:
     motor_w: np.ndarray  # rotor speeds, rad/s
     wind_ned: np.ndarray
     deck: DeckAttitude  # heave (up), roll and pitch of the deck on the rover
+    # NED down velocity at the start of the last physics step: on the step that makes first contact
+    # it is the approach speed (MuJoCo's solver has absorbed the impact by the step's end, by an amount
+    # that depends on the step size), so the touchdown speed is judged on it.
+    approach_vel_down: float = 0.0
     diverged: str | None = None  # set when the physics went NaN/inf (SimWorld.diverged)
 
     @property
@@ -93,7 +97,7 @@ class Truth:
 
 
 class SimWorld:
-    def __init__(self, scenario, params: HexacopterParams = DEFAULT_PARAMS, physics_hz: float = 500.0,
+    def __init__(self, scenario, params: HexacopterParams = DEFAULT_PARAMS, physics_hz: float = 250.0,
                  fc_params: FlightControllerParams | None = None):
         self.scenario = scenario
         self.p = params
@@ -157,6 +161,7 @@ class SimWorld:
         self._qv_view = self.data.qvel[self._vv : self._vv + 6]
         self._qp_view = self.data.qpos[self._vq : self._vq + 3]
         self._xfrc_view = self.data.xfrc_applied[self._vb]
+        self._up_before = 0.0
         self._renderer = None
         self.decoys: tuple = ()  # decoy tags on the ground (tagland.sim.decoys), placed with the renderer
         self._contacts = (False, False, False)
@@ -184,6 +189,7 @@ class SimWorld:
         if self._gusty:  # steady wind: the same air velocity every step
             self._wind_ned = self.wind.step(self.dt)
         self._xfrc_view[:] = self._rotor_wrench()
+        self._up_before = self._qv_view[2]  # NWU up velocity before the step (Truth.approach_vel_down)
         mujoco.mj_step(self.model, self.data)
         if self._bad_qacc.number:
             self.diverged = f"the physics diverged at t = {self.time:.3f} s (NaN/inf or huge acceleration)"
@@ -301,7 +307,7 @@ class SimWorld:
             rover=self._rover_now(), deck_down=-DECK_TOP_M - self._deck_now().heave,
             gear_on_deck=self._contacts[0], gear_on_ground=self._contacts[1], body_contact=self._contacts[2],
             motor_w=np.array(self.motor_w), wind_ned=self._wind_ned.copy(), deck=self._deck_now(),
-            diverged=self.diverged,
+            diverged=self.diverged, approach_vel_down=-float(self._up_before),
         )
 
     def _deck_now(self) -> DeckAttitude:

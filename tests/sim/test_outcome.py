@@ -1,5 +1,7 @@
 """The outcome judge on real physics: a motor cut in flight is a crash, a gentle LAND beside the deck a miss."""
 
+import pytest
+
 from tagland.config.scenario import ScenarioConfig
 from tagland.sim.outcome import Judge
 from tagland.sim.world import SimWorld
@@ -15,8 +17,11 @@ def _judge_until(world, judge, t_end, state=S.TRACK):
     return judge.at_time_limit(state, True)
 
 
-def test_motor_cut_in_flight_is_a_crash():
-    w = SimWorld(ScenarioConfig())
+@pytest.mark.parametrize("physics_hz", [250.0, 500.0])
+def test_motor_cut_in_flight_is_a_crash(physics_hz):
+    """Judged on the approach speed (~10 m/s after a 6 m fall), not on what the contact step's
+    impulse has left of it, which depends on the step size (0.8 m/s at 250 Hz, 6 m/s at 500 Hz)."""
+    w = SimWorld(ScenarioConfig(), physics_hz=physics_hz)
     w.autopilot.takeoff(6.0)
     w.advance(6.0)
     j = Judge()
@@ -25,6 +30,7 @@ def test_motor_cut_in_flight_is_a_crash():
     w.autopilot.armed = False  # motors stop (a failure, not a command PX4 would accept)
     v = _judge_until(w, j, 12.0)
     assert v.outcome == "crashed" and "m/s" in v.reason
+    assert 9.5 < j.touchdown["vertical_speed"] < 11.0  # sqrt(2 g 5.8 m) = 10.7 m/s less the rotor and frame drag
 
 
 def test_land_on_the_ground_beside_the_deck_is_missed_with_its_offset():

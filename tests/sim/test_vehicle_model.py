@@ -150,14 +150,17 @@ def test_land_descends_detects_touchdown_and_disarms():
     assert any(e == "landed" for _, e in w.autopilot.events)
 
 
-def test_motor_lag_is_the_sdf_time_constant():
-    w = _world()
+@pytest.mark.parametrize("physics_hz", [250.0, 500.0])
+@pytest.mark.parametrize("command, start, tau", [(1.0, 100.0, 0.0125), (0.0, 1500.0, 0.025)])  # up, down
+def test_motor_lag_is_the_sdf_time_constant_at_any_physics_rate(physics_hz, command, start, tau):
+    w = SimWorld(ScenarioConfig(), physics_hz=physics_hz)
     w.autopilot.arm()
-    w.motor_w[:] = [100.0] * 6
-    w.autopilot.update = lambda t, k: [1.0] * 6  # full command: w_ref = 1500 rad/s
-    w.step_physics(round(0.0125 / w.dt))
-    frac = (w.motor_w[0] - 100.0) / (1500.0 - 100.0)
-    assert frac == pytest.approx(1 - math.exp(-1), abs=0.02)
+    w.motor_w[:] = [start] * 6
+    w.autopilot.update = lambda t, k: [command] * 6  # w_ref = 1500 u + 100, capped at 1500 rad/s
+    ref = min(1500.0 * command + 100.0, 1500.0)
+    w.step_physics(round(0.012 / w.dt))  # 12 ms: a whole number of steps at both rates
+    frac = (w.motor_w[0] - start) / (ref - start)
+    assert frac == pytest.approx(1 - math.exp(-0.012 / tau), rel=1e-9)  # exact discretisation, not Euler
 
 
 def test_joint_driven_deck_carries_a_resting_vehicle():

@@ -50,7 +50,9 @@ def test_frame_latencies_have_the_configured_spread_and_lost_frames_are_counted(
     sc, s, rows = flight
     k, lat = _col(rows, "frame_k"), _col(rows, "frame_latency_s")
     stamp, cap = _col(rows, "frame_stamp"), _col(rows, "frame_capture_t")
-    frozen = np.abs(cap - k / 30.0) > 1e-3  # a frozen camera's frame carries an older frame's content
+    # a frozen camera's frame carries an older frame's content; a fresh one is captured on the first
+    # physics step at or after k / 30 s (Gazebo stamps sensors with the step's time: 4 ms at 250 Hz)
+    frozen = np.abs(cap - k / 30.0) > 0.5 / 30.0
     first = np.r_[True, k[1:] != k[:-1]] & ~np.isnan(k) & ~frozen
     assert first.sum() > 200
     assert lat[first].std() == pytest.approx(0.02, rel=0.3) and lat[first].mean() == pytest.approx(0.1, abs=0.01)
