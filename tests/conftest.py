@@ -23,3 +23,19 @@ def video(tmp_path_factory):
     w.release()
     assert path.stat().st_size > 0
     return str(path)
+
+
+@pytest.fixture
+def cli_error(capsys):
+    """Run `tagland ARGV` in-process and check the bad-input contract: exit 2 and one line
+    `tagland: error: ...` naming each needle. Returns that line."""
+    from tagland.cli.main import main
+
+    def run(argv, *needles):
+        assert main(argv) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and err[0].startswith("tagland: error:"), err
+        for n in needles:
+            assert n in err[0], err[0]
+        return err[0]
+    return run

@@ -5,27 +5,19 @@ from pathlib import Path
 
 import pytest
 
-from tagland.cli.main import main
 
 
-def _one_line_exit_2(capsys, argv, *needles):
-    assert main(argv) == 2
-    err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and err[0].startswith("tagland: error:"), err
-    for n in needles:
-        assert n in err[0], err[0]
-    return err[0]
 
 
 def _nothing_in(d: Path):
     return not d.exists() or not any(d.iterdir())
 
 
-def test_unknown_scenario_key_in_toml(tmp_path, capsys):
+def test_unknown_scenario_key_in_toml(tmp_path, cli_error):
     f = tmp_path / "s.toml"
     f.write_text("rover_speed = 1.0\nrover_sped = 2.0\n")
     out = tmp_path / "out"
-    _one_line_exit_2(capsys, ["sim", "--scenario", str(f), "--out", str(out)], "s.toml", "rover_sped")
+    cli_error(["sim", "--scenario", str(f), "--out", str(out)], "s.toml", "rover_sped")
     assert not out.exists() and sorted(p.name for p in tmp_path.iterdir()) == ["s.toml"]
 
 
@@ -33,63 +25,63 @@ def test_unknown_scenario_key_in_toml(tmp_path, capsys):
                                               ("--wind", "-3", "wind"), ("--rover-radius", "0", "rover_radius"),
                                               ("--seed", "x", "seed"), ("--max-duration", "nan", "max_duration"),
                                               ("--rover-path", "spiral", "rover_path"), ("--profile", "cubic", "profile")])
-def test_bad_flag_values(tmp_path, capsys, flag, value, field):
+def test_bad_flag_values(tmp_path, cli_error, flag, value, field):
     out = tmp_path / "out"
-    _one_line_exit_2(capsys, ["sim", flag, value, "--out", str(out)], field)
+    cli_error(["sim", flag, value, "--out", str(out)], field)
     assert not out.exists()
 
 
-def test_bad_value_in_toml_names_file_and_field(tmp_path, capsys):
+def test_bad_value_in_toml_names_file_and_field(tmp_path, cli_error):
     f = tmp_path / "s.toml"
     f.write_text('rover_speed = "fast"\n')
-    _one_line_exit_2(capsys, ["sim", "--scenario", str(f), "--out", str(tmp_path / "o")], "s.toml", "rover_speed")
+    cli_error(["sim", "--scenario", str(f), "--out", str(tmp_path / "o")], "s.toml", "rover_speed")
 
 
-def test_unknown_controller(tmp_path, capsys):
-    _one_line_exit_2(capsys, ["sim", "--controller", "nope", "--out", str(tmp_path / "o")], "controller")
+def test_unknown_controller(tmp_path, cli_error):
+    cli_error(["sim", "--controller", "nope", "--out", str(tmp_path / "o")], "controller")
     assert not (tmp_path / "o").exists()
 
 
 @pytest.mark.skipif(os.geteuid() == 0, reason="root can write anywhere")
-def test_unwritable_out_dir_as_user(tmp_path, capsys):
+def test_unwritable_out_dir_as_user(tmp_path, cli_error):
     ro = tmp_path / "ro"
     ro.mkdir()
     ro.chmod(0o500)
     try:
-        _one_line_exit_2(capsys, ["sim", "--out", str(ro / "run")], "--out")
+        cli_error(["sim", "--out", str(ro / "run")], "--out")
         assert _nothing_in(ro)
     finally:
         ro.chmod(0o700)
 
 
-def test_unwritable_out_dir_even_as_root(capsys):
+def test_unwritable_out_dir_even_as_root(cli_error):
     """/proc takes no new directories, whoever asks."""
-    _one_line_exit_2(capsys, ["sim", "--no-video", "--out", "/proc/tagland-sim-test/run"], "--out", "cannot write")
+    cli_error(["sim", "--no-video", "--out", "/proc/tagland-sim-test/run"], "--out", "cannot write")
     assert not Path("/proc/tagland-sim-test").exists()
 
 
-def test_out_under_a_file_is_an_error(tmp_path, capsys):
+def test_out_under_a_file_is_an_error(tmp_path, cli_error):
     f = tmp_path / "afile"
     f.write_text("x")
-    _one_line_exit_2(capsys, ["sim", "--no-video", "--out", str(f / "run")], "--out")
+    cli_error(["sim", "--no-video", "--out", str(f / "run")], "--out")
     assert f.read_text() == "x" and sorted(p.name for p in tmp_path.iterdir()) == ["afile"]
 
 
-def test_out_non_empty_dir_is_an_error(tmp_path, capsys):
+def test_out_non_empty_dir_is_an_error(tmp_path, cli_error):
     d = tmp_path / "run"
     d.mkdir()
     (d / "keep.txt").write_text("mine")
-    _one_line_exit_2(capsys, ["sim", "--no-video", "--out", str(d)], "--out", "not an empty directory")
+    cli_error(["sim", "--no-video", "--out", str(d)], "--out", "not an empty directory")
     assert sorted(p.name for p in d.iterdir()) == ["keep.txt"]
 
 
-def test_gcs_without_mavlink(tmp_path, capsys):
-    _one_line_exit_2(capsys, ["sim", "--gcs", "udp://127.0.0.1:14550", "--out", str(tmp_path / "o")], "--mavlink")
+def test_gcs_without_mavlink(tmp_path, cli_error):
+    cli_error(["sim", "--gcs", "udp://127.0.0.1:14550", "--out", str(tmp_path / "o")], "--mavlink")
 
 
-def test_rover_starting_on_the_vehicle(tmp_path, capsys):
+def test_rover_starting_on_the_vehicle(tmp_path, cli_error):
     out = tmp_path / "o"
-    _one_line_exit_2(capsys, ["sim", "--no-video", "--rover-radius", "1", "--out", str(out)], "rover starts")
+    cli_error(["sim", "--no-video", "--rover-radius", "1", "--out", str(out)], "rover starts")
     assert not out.exists() and not list(tmp_path.iterdir())
 
 
@@ -102,15 +94,15 @@ def test_flags_override_the_scenario_file(tmp_path):
     assert (sc.rover_speed, sc.rover_path, sc.gust, sc.seed, sc.wind) == (0.5, "line", 1.5, 7, 0.0)
 
 
-def test_bad_world_input_presets_faults_waypoints(tmp_path, capsys):
+def test_bad_world_input_presets_faults_waypoints(tmp_path, cli_error):
     out = tmp_path / "out"
-    _one_line_exit_2(capsys, ["sim", "--scenario", "boat", "--out", str(out)], "boat", "preset")
+    cli_error(["sim", "--scenario", "boat", "--out", str(out)], "boat", "preset")
     f = tmp_path / "f.toml"
     f.write_text('faults = [{kind = "camera_freeze", at_s = 50, duration_s = 5}]\nmax_duration = 40\n')
-    _one_line_exit_2(capsys, ["sim", "--scenario", str(f), "--out", str(out)], "f.toml", "ends after the flight")
+    cli_error(["sim", "--scenario", str(f), "--out", str(out)], "f.toml", "ends after the flight")
     f.write_text('rover_path = "waypoints"\nrover_waypoints = "nope.csv"\n')
-    _one_line_exit_2(capsys, ["sim", "--scenario", str(f), "--out", str(out)], "nope.csv", "no such file")
-    _one_line_exit_2(capsys, ["sim", "--scenario", "faults", "--max-duration", "20", "--out", str(out)], "ends after the flight")
-    _one_line_exit_2(capsys, ["batch", "--scenario", "boat", "--trials", "1", "--out", str(out)], "boat")
-    _one_line_exit_2(capsys, ["batch", "--compare", "preset=ship,boat", "--trials", "1", "--out", str(out)], "boat")
+    cli_error(["sim", "--scenario", str(f), "--out", str(out)], "nope.csv", "no such file")
+    cli_error(["sim", "--scenario", "faults", "--max-duration", "20", "--out", str(out)], "ends after the flight")
+    cli_error(["batch", "--scenario", "boat", "--trials", "1", "--out", str(out)], "boat")
+    cli_error(["batch", "--compare", "preset=ship,boat", "--trials", "1", "--out", str(out)], "boat")
     assert not out.exists()

@@ -45,8 +45,11 @@ def scenarios(draw):
         image_noise=draw(st.floats(0.0, 20.0)), latency=draw(st.floats(0.0, 0.5)),
         latency_jitter=draw(st.floats(0.0, 0.2)), dropout=draw(st.floats(0.0, 0.9)),
         dropout_burst_s=draw(st.floats(0.0, 3.0)), decoy_tags=draw(st.integers(0, 6)),
-        controller=draw(st.sampled_from(["paper", "tagland", "pursuit"])), seed=draw(st.integers(0, 2**31)),
+        controller=draw(st.sampled_from(["paper", "tagland", "pursuit", "deck"])), seed=draw(st.integers(0, 2**31)),
         max_duration=dur, faults=draw(st.lists(fault(), max_size=4)),
+        target_hint=draw(st.one_of(st.none(), st.fixed_dictionaries(dict(
+            rate_hz=st.floats(0.1, 50.0), sigma_m=st.floats(0.0, 50.0), sigma_m_s=st.floats(0.0, 10.0),
+            latency_s=st.floats(0.0, 5.0), error_tau_s=st.floats(0.1, 3600.0))))),
     )
     if path == "waypoints":
         keys["rover_waypoints"] = str(_TRACK)

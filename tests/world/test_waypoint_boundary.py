@@ -5,19 +5,12 @@ from pathlib import Path
 
 import pytest
 
-from tagland.cli.main import main
 from tagland.config.scenario import ScenarioConfig
 from tagland.config.waypoints import MAX_BYTES, load_waypoints
 
 GOOD = "t,north,east\n0,10,0\n5,10,10\n10,0,10\n"
 
 
-def _one_line_exit_2(capsys, argv, *needles):
-    assert main(argv) == 2
-    err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and err[0].startswith("tagland: error:"), err
-    for n in needles:
-        assert n in err[0], err[0]
 
 
 @pytest.mark.parametrize("name, body, needle", [
@@ -25,18 +18,18 @@ def _one_line_exit_2(capsys, argv, *needles):
     ("one.csv", "t,north,east\n0,1,1\n", "at least two"),
     ("unsorted.csv", "t,north,east\n0,1,1\n2,2,2\n1,3,3\n", "not sorted"),
 ])
-def test_a_bad_waypoint_file_in_a_batch_is_one_line_exit_2_and_nothing_runs(tmp_path, capsys, name, body, needle):
+def test_a_bad_waypoint_file_in_a_batch_is_one_line_exit_2_and_nothing_runs(tmp_path, cli_error, name, body, needle):
     f = tmp_path / name
     if body is not None:
         f.write_text(body)
     out = tmp_path / "out"
-    _one_line_exit_2(capsys, ["batch", "--out", str(out), "--trials", "1", "-j", "1", "--no-progress",
+    cli_error(["batch", "--out", str(out), "--trials", "1", "-j", "1", "--no-progress",
                               "--set", "rover_path=waypoints", "--set", f"rover_waypoints={f}"], name, needle)
     assert not out.exists()
 
 
-def test_waypoints_without_a_file_is_one_line_exit_2(tmp_path, capsys):
-    _one_line_exit_2(capsys, ["batch", "--out", str(tmp_path / "o"), "--trials", "1", "--no-progress",
+def test_waypoints_without_a_file_is_one_line_exit_2(tmp_path, cli_error):
+    cli_error(["batch", "--out", str(tmp_path / "o"), "--trials", "1", "--no-progress",
                               "--set", "rover_path=waypoints"], "rover_waypoints")
 
 
