@@ -57,6 +57,7 @@ def sim(
     camera_url: Optional[str] = typer.Option(None, "--camera-url", metavar="URL", help="With --mavlink: stream the onboard camera at URL (MJPEG over HTTP)."),
     px4_param: Optional[list[str]] = typer.Option(None, "--px4-param", metavar="NAME=VALUE", help="With --mavlink: set a PX4 parameter of the vehicle (repeatable; PX4's defaults otherwise)."),
     refuse_arming: Optional[str] = typer.Option(None, "--refuse-arming", metavar="TEXT", help="With --mavlink: refuse arming as a failed PX4 preflight check, with TEXT as its STATUSTEXT."),
+    rover_gnss: Optional[str] = typer.Option(None, "--rover-gnss", metavar="URL", help="With --mavlink: send the rover's GNSS reports (the scenario's target_hint, its defaults if unset) as GLOBAL_POSITION_INT to URL, for `tagland fly --target-hint`."),
     ekf_origin: Optional[str] = typer.Option(None, "--ekf-origin", metavar="N,E,D", help="With --mavlink: where the vehicle's EKF initialised (the origin of LOCAL_POSITION_NED), metres NED from where it stands at the start [default: 0,0,0]."),
 ) -> int:
     """Fly the paper's scenario end to end: take off, find the board on the moving rover, land on it.
@@ -75,15 +76,15 @@ def sim(
     from tagland.config.pilot import pilot_config
 
     pilot_config(sc.controller, sc.profile)  # unknown preset -> one line, before anything runs
-    if (gcs or camera_url or px4_param or refuse_arming or ekf_origin) and not mavlink:
-        raise UserError("--gcs/--camera-url/--px4-param/--refuse-arming/--ekf-origin: only with --mavlink URL")
+    if (gcs or camera_url or px4_param or refuse_arming or ekf_origin or rover_gnss) and not mavlink:
+        raise UserError("--gcs/--camera-url/--px4-param/--refuse-arming/--ekf-origin/--rover-gnss: only with --mavlink URL")
     if mavlink:
         from tagland.sim.mavlink.vehicle import parse_ekf_origin, parse_px4_params, serve
 
         gcs = DEFAULT_GCS_URL if gcs is None else (None if gcs.strip().lower() == "none" else gcs)
         summary = serve(sc, mavlink_url=mavlink, gcs_url=gcs, camera_url=camera_url, out_dir=out,
                         px4_params=parse_px4_params(px4_param or []), arm_refusal=refuse_arming,
-                        ekf_origin_offset_ned=parse_ekf_origin(ekf_origin))
+                        ekf_origin_offset_ned=parse_ekf_origin(ekf_origin), rover_gnss_url=rover_gnss)
         typer.echo(f"tagland sim --mavlink: {summary.get('outcome', 'done')}", err=True)
         return 0
 

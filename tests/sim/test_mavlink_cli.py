@@ -19,6 +19,9 @@ def _run(capsys, argv):
     (["--mavlink", "udpout://:14540"], "needs a host"),
     (["--mavlink", "udp://127.0.0.1:14540", "--gcs", "qgc"], "--gcs"),
     (["--mavlink", "udp://127.0.0.1:14540", "--camera-url", "rtsp://127.0.0.1:8554/x"], "--camera-url"),
+    (["--mavlink", "udp://127.0.0.1:14540", "--rover-gnss", "udpin://127.0.0.1:14600"], "--rover-gnss"),
+    (["--mavlink", "udp://127.0.0.1:14540", "--rover-gnss", "udp://no-such-host.invalid:14600"], "does not resolve"),
+    (["--rover-gnss", "udp://127.0.0.1:14600"], "only with --mavlink"),
 ])
 def test_bad_urls(capsys, tmp_path, argv, words):
     rc, err = _run(capsys, [*argv, "--out", str(tmp_path / "run")])

@@ -285,3 +285,39 @@ def test_deck_pilot_lands_through_camera_latency(tmp_path):
     assert fly_summary["latency_estimate_s"] == pytest.approx(0.2, abs=0.15)  # the stream's 0.2 s + transport
     events = [e["event"] for e in summary["autopilot_events"]]
     assert "landed" in events and events.index("landed") < len(events) - events[::-1].index("disarmed")
+
+
+def test_deck_pilot_flies_to_a_rover_that_never_passes_overhead_on_its_gnss_reports(tmp_path):
+    """#11 search with a hint, end to end: the rover circles 30 m north and 10 m west of the take-off
+    point, out of the camera's view. `sim --mavlink --rover-gnss` sends its GNSS reports (the
+    scenario's target_hint errors) as GLOBAL_POSITION_INT; `fly --controller deck --target-hint`
+    hears them, puts them in the local frame through GPS_GLOBAL_ORIGIN (with the EKF origin away
+    from the take-off point), flies there, finds the board and lands on it."""
+    port, gcs_port, hint_port = free_udp_port(), free_udp_port(), free_udp_port()
+    scenario = tmp_path / "far_rover.toml"
+    scenario.write_text("rover_center_north = 30.0\nrover_center_east = -10.0\n[target_hint]\n")
+    with GcsListener(gcs_port):
+        sim = Sim(tmp_path, port, gcs_port, max_duration=85.0,
+                  extra=("--scenario", str(scenario), "--rover-gnss", f"udp://127.0.0.1:{hint_port}",
+                         "--ekf-origin", "-12,7,0.5"))
+        try:
+            _wait_camera(sim.cam)
+            flown = subprocess.run(
+                [*TAGLAND, "fly", "--connect", f"udpin://127.0.0.1:{port}", "--camera", sim.cam, "--controller", "deck",
+                 "--target-hint", f"udpin://127.0.0.1:{hint_port}", "--out", str(tmp_path / "fly"),
+                 "--max-duration", "80", "--set-failsafe", "hold"],
+                capture_output=True, text=True, timeout=120, cwd=ROOT,
+            )
+            sim.proc.wait(timeout=30)
+        finally:
+            summary = sim.stop()
+    fly_summary = json.loads((tmp_path / "fly" / "summary.json").read_text())
+    hints = fly_summary["realtime"]["target_hint"]
+    print(f"\ne2e rover GNSS: sim {summary['outcome']}, offset {summary['touchdown_offset_m']}, sent "
+          f"{summary['realtime']['rover_gnss_sent']}; fly {fly_summary['outcome']}, hints {hints}, first detection "
+          f"{fly_summary['first_detection_s']} s, time to land {fly_summary['time_to_land_s']} s")
+    assert flown.returncode == 0, flown.stderr[-2000:]
+    assert summary["outcome"] == "landed" and summary["landed_on_deck"] and summary["touchdown_offset_m"] < 0.5
+    assert summary["target_hint"]["reports"] >= summary["realtime"]["rover_gnss_sent"] > 50  # 5 Hz for the flight
+    assert hints["used"] > 50 and hints["dropped"] < hints["received"]  # the ones before the origin is known
+    assert fly_summary["outcome"] == "landed"

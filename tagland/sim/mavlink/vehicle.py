@@ -68,6 +68,7 @@ def serve(
     px4_params: dict[str, float] | None = None,
     arm_refusal: str | None = None,
     ekf_origin_offset_ned: tuple[float, float, float] = (0.0, 0.0, 0.0),
+    rover_gnss_url: str | None = None,
 ) -> dict:
     """Run the scenario in real time as a MAVLink vehicle until it ends; return the summary.
 
@@ -76,12 +77,19 @@ def serve(
     """
     from tagland import __version__
     from tagland.sim.mavlink.camera_stream import CameraStreamServer
+    from tagland.sim.mavlink.rover_gnss import RoverGnssSender, parse_rover_gnss_url
     from tagland.sim.mavlink.server import MavlinkServer
     from tagland.sim.outcome import Judge, Verdict
     from tagland.sim.world_effects import WorldEffects
 
     link = parse_link_url(mavlink_url, "--mavlink")
     gcs = parse_link_url(gcs_url, "--gcs") if gcs_url else None
+    if rover_gnss_url is not None:
+        parse_rover_gnss_url(rover_gnss_url)
+        if scenario.target_hint is None:  # the reports need an error model: the documented defaults
+            from tagland.config.target_hint import TargetHintConfig
+
+            scenario = scenario.model_copy(update={"target_hint": TargetHintConfig()})
     out = check_out_dir(out_dir) if out_dir is not None else None
     say = progress or (lambda s: print(s, file=sys.stderr, flush=True))
 
@@ -94,11 +102,14 @@ def serve(
             ap.px4.set(name, value)
         ap.arm_refusal = arm_refusal
     server = MavlinkServer(ap, lambda: kinematics_of(world), link, gcs, ekf_origin_offset_ned=ekf_origin_offset_ned)
-    camera = None
+    camera = rover = None
     try:
         camera = CameraStreamServer(camera_url) if camera_url else None
+        rover = RoverGnssSender(rover_gnss_url, server.frame) if rover_gnss_url else None
     except UserError:
         server.close()
+        if camera is not None:
+            camera.close()
         raise
     rng = np.random.default_rng(scenario.seed)
     tmp = None
@@ -106,7 +117,8 @@ def serve(
         tmp = make_staging_dir(out)
     say(
         f"tagland sim: serving a PX4 vehicle on {link}" + (f", GCS on {gcs}" if gcs else "")
-        + (f", camera at {camera.url}" if camera else "") + "; waiting for a companion (Ctrl-C to stop)"
+        + (f", camera at {camera.url}" if camera else "") + (f", rover GNSS to {rover.url}" if rover else "")
+        + "; waiting for a companion (Ctrl-C to stop)"
     )
 
     def on_term(signum, frame):  # SIGTERM ends the run like Ctrl-C, outputs still written
@@ -121,7 +133,7 @@ def serve(
     verdict, ended_at, offboard_t = None, None, None
     t_wall0 = time.monotonic()
     next_frame, next_log, frame_k = 0.0, 0.0, 0
-    effects = WorldEffects(scenario, 1.0 / CAMERA_HZ)
+    effects = WorldEffects(scenario, 1.0 / CAMERA_HZ, world.path.state if rover is not None else None)
     images: dict[int, np.ndarray] = {}  # rendered frames the vision link may still deliver
     max_gap, last_wall, stalls = 0.0, t_wall0, []
     try:
@@ -146,6 +158,8 @@ def serve(
                 _prune(images, effects.oldest_content_needed())
             server.drop_setpoints = not effects.setpoints_reach_autopilot
             server.step(t)
+            if rover is not None:
+                rover.step(t, effects.target_hint(t))
             vs = ap.state()
             tr = world.truth()
             if vs.mode is FlightMode.OFFBOARD and offboard_t is None:
@@ -181,6 +195,8 @@ def serve(
         server.close()
         if camera is not None:
             camera.close()
+        if rover is not None:
+            rover.close()
         if flight_log is not None:
             flight_log.close()
     wall = time.monotonic() - t_wall0
@@ -210,6 +226,8 @@ def serve(
             "mavlink_url": str(link),
             "gcs_url": str(gcs) if gcs else None,
             "camera_url": camera.url if camera else None,
+            "rover_gnss_url": str(rover.url) if rover else None,
+            "rover_gnss_sent": rover.sent if rover else 0,
         },
     ).to_dict()
     if tmp is not None:
