@@ -66,8 +66,10 @@ def test_unreachable_scheduler_exits_2_within_the_timeout(tmp_path, capsys, fake
         port = s.getsockname()[1]
     t0 = time.monotonic()
     rc = main(["batch", "--out", str(tmp_path / "o"), "--scheduler", f"tcp://127.0.0.1:{port}", "--connect-timeout", "1"])
-    assert rc == 2 and time.monotonic() - t0 < 10
-    assert f"tcp://127.0.0.1:{port}: cannot connect within 1 s" in _one_error_line(capsys)
+    assert rc == 2 and time.monotonic() - t0 < 60  # a hang guard only: 14 s at load 12 (imports), not a timing
+    line = _one_error_line(capsys)
+    assert f"tcp://127.0.0.1:{port}: cannot connect within 1 s" in line
+    assert "after 1 s" in line  # dask's own word that it gave up after the 1 s asked for (its default is 30 s)
     assert not (tmp_path / "o").exists()
 
 
