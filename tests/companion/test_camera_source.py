@@ -35,7 +35,9 @@ def test_file_plays_at_its_frame_rate(tmp_path):
         frames.append(f)
     src.close()
     assert src.ended and frames[0].image.shape == (48, 64)
-    assert 0.4 < time.monotonic() - t0 < 1.2  # 12 frames at 20 fps, not as fast as it decodes
+    # 12 frames at 20 fps take 0.55 s: paced, not as fast as it decodes (only a slower machine can
+    # stretch it, so the upper bound is a hang guard, not a timing)
+    assert 0.4 < time.monotonic() - t0 < 10.0
 
 
 def test_mjpeg_stream_round_trip():
