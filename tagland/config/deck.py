@@ -96,10 +96,15 @@ class DeckLawConfig(StrictModel):
     ki_per_s3: float = Field(0.4, ge=0.0, le=20.0, description="Integral of the offset, kept along and across the "
                              "deck's heading (a steady lag turns with the deck), m/s^2 per m s.")
     integral_max_m_s2: float = Field(1.5, ge=0.0, le=30.0, description="Clamp of the integral term, m/s^2.")
+    gust_tau_s: float = Field(0.2, ge=0.0, le=10.0, description="The air's push fed forward from the vehicle's own "
+                              "history (tagland.control.disturbance), low-passed with this, s; 0: the 20 s wind fit's.")
     lead_s: float = Field(0.3, ge=0.0, le=3.0, description="The deck's velocity fed forward is turned this far "
                           "ahead (the vehicle's response lag), s.")
     slow_rate_m_s: float = Field(1.0, ge=0.0, le=5.0, description="Descent rate above descent.fast_height_m, m/s.")
     fast_rate_m_s: float = Field(1.0, ge=0.0, le=5.0, description="Descent rate below it, m/s.")
+    settle_per_s: float = Field(1.0, gt=0.0, le=20.0, description="Tracking, the descent slows to this x the "
+                                "height above the final height (m/s per m) and waits there for a commit.")
+    settle_climb_m_s: float = Field(0.5, ge=0.0, le=5.0, description="... climbing back at most this fast, m/s.")
     gate_radius_m: float = Field(0.15, ge=0.0, le=50.0, description="Descend at full rate within r = this + "
                                  "gate_radius_per_m x height (+ gate_sigmas x the position sigma), none beyond 2 r.")
     gate_radius_per_m: float = Field(0.25, ge=0.0, le=5.0, description="Gate radius growth per m of height.")
@@ -116,14 +121,24 @@ class DeckLawConfig(StrictModel):
     commit_max_tilt_deg: float = Field(10.0, gt=0.0, le=60.0, description="... and only while the vehicle leans "
                                        "less than this beyond what keeping pace needs: a gust leaning it waits for a "
                                        "lull, deg (an absolute 15 deg never let it commit on a 3 m/s circle).")
+    commit_max_gust_m_s2: float = Field(3.0, gt=0.0, le=30.0, description="... and only while the push beyond the "
+                                        "steady wind's is below this (a gust may change in the final second), m/s^2.")
+    commit_max_rel_speed_m_s: float = Field(0.35, gt=0.0, le=30.0, description="... and only while the vehicle "
+                                            "moves less than this relative to the deck (a skid meeting a deck that "
+                                            "slides under it trips the vehicle over it), m/s.")
+    touchdown_horizon_s: float = Field(1.0, gt=0.0, le=10.0, description="The touchdown point is predicted from the "
+                                       "offset and the relative velocity over the descent still to go, at most this, s.")
     final_abort_offset_m: float = Field(0.5, gt=0.0, le=20.0, description="Committed, the predicted touchdown "
                                         "this far from the centre above go_around_final_min_m: go around, m.")
+    final_abort_rel_speed_m_s: float = Field(0.45, gt=0.0, le=30.0, description="... or the vehicle moves this fast "
+                                             "relative to the deck (after contact it slid on at that speed, tripped "
+                                             "over a skid and off the deck's side in gusts), m/s.")
     final_correction_tilt_deg: float = Field(8.0, ge=0.0, le=60.0, description="Committed, the tilt is clamped to "
                                              "what keeping pace needs plus this (never past the touchdown tilt), deg.")
     commit_wait_s: float = Field(4.0, gt=0.0, le=60.0, description="Below the final height without a commit this "
                                  "long: go around, s.")
     go_around_below_m: float = Field(3.0, gt=0.0, le=50.0, description="Go-arounds are judged below this height, m.")
-    go_around_final_min_m: float = Field(0.5, ge=0.0, le=10.0, description="In the final approach, not below this.")
+    go_around_final_min_m: float = Field(0.4, ge=0.0, le=10.0, description="In the final approach, not below this.")
     go_around_offset_factor: float = Field(3.0, gt=1.0, le=20.0, description="Go around when the offset passes "
                                            "this x the gate radius.")
     go_around_sigma_m: float = Field(0.35, gt=0.0, le=10.0, description="... or the position sigma passes this, m.")

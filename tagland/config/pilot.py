@@ -208,6 +208,11 @@ class MissionConfig(StrictModel):
     )
     touchdown_yaw_lead_s: float = Field(0.2, ge=0.0, le=2.0, description="touchdown_yaw 'follow': the measured "
                                         "yaw advanced by its measured rate over this, s.")
+    landed_setpoint: Literal["land", "touchdown"] = Field(
+        "land", description="LANDED after a touchdown, still armed: send PX4 LAND ('land'), or keep the touchdown "
+        "setpoint -- level, minimum thrust, the yaw turning with the deck -- until the autopilot disarms "
+        "('touchdown'). LAND holds the yaw it starts with: on a turning deck it twists the skids until they slip."
+    )
     lost_brake_deg_per_m_s: float = Field(
         0.0, ge=0.0, le=30.0, description="Tilt against horizontal velocity while LOST/climbing (0 = level)."
     )
@@ -335,10 +340,15 @@ PRESETS: dict[str, PilotConfig] = {
         name="deck",
         law="deck",
         grid=GridLawConfig(aim="board", yaw="hold", max_tilt_deg=40.0),
+        # commit at 0.6 m, not 1.03: the final approach then lasts 0.4 s, not 0.8, for a gust to carry the vehicle
+        # across the deck (wind 1.2 + gust 1.5, tuning seed 3: crashed, touching down 0.29 m across; now landed)
         descent=DescentConfig(law="range", slow_rate_m_s=1.0, fast_rate_m_s=1.0, range_source="size",
-                              final_action="track"),
+                              final_action="track", final_below_m=0.6),
         mission=MissionConfig(final_loss_command="hold", touchdown_yaw="follow", touchdown_yaw_lead_s=0.4,
-                              track_hold_s=1.5, final_lost_grace_s=2.0),
+                              track_hold_s=1.5, final_lost_grace_s=2.0, touchdown_confirm_s=0.1,
+                              landed_setpoint="touchdown"),
+        # contact confirmed in 0.1 s (one pilot tick), not 0.2: on the deck the law went on tilting 20 deg with
+        # 20-40 % thrust for 0.35 s after the skids met it, and pushed the vehicle across it (wind 2.5 + gust 1.5)
         # drag at least 0.6 /s (the airframe's rotor drag is ~1.3 /s): in gusts the fit otherwise let k fall to 0.1
         # and put everything in the wind push, and the vehicle hung 5-9 m upwind of the deck (wind 3 + gust 1.5)
         pursuit=PursuitConfig(drag_min_per_s=0.6),

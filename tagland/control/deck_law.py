@@ -6,15 +6,21 @@ time, the latency estimated online) and the vehicle asks for the acceleration (w
     a = k_hat v_deck(t + lead) + b_hat + a_deck + Kp(h) e + Kd v_rel
 
 with e and v_rel the deck's position and velocity relative to the vehicle, a_deck its predicted
-acceleration (the turn's centripetal part and the speed change), k_hat and b_hat the drag and wind
-fit of the pursuit law (tagland.control.pursuit.DragFit). Tilt: pitch = -atan(a_f / g), roll =
+acceleration (the turn's centripetal part and the speed change), k_hat the drag of the pursuit law's
+fit (tagland.control.pursuit.DragFit) and b_hat the air's push now: the gust observer's
+(tagland.control.disturbance, from the vehicle's own tilt and acceleration; the fit's 20 s wind
+otherwise). Tilt: pitch = -atan(a_f / g), roll =
 atan(a_r / g) in the heading frame. The yaw follows the deck's heading (skids along the deck).
 
 Descent, on a fresh estimate only, at the full rate while the offset plus `gate_sigmas` position
 sigmas lies within r = gate_radius + gate_radius_per_m x h, none beyond 2 r. Verdicts:
-- commit (final) below the final height once the touchdown point predicted from the offset and
-  the relative velocity lies inside the deck with `commit_margin_m`, and the tilt needed to keep
-  pace with the deck is one the airframe can touch down with (tagland.control.airframe);
+- commit (final) at the final height (the descent slows into it and waits there) once the deck
+  centre lies inside the deck with `commit_margin_m` and within `commit_radius_m`, now and at the
+  touchdown predicted from the relative velocity; the vehicle moves slowly relative to the deck,
+  leans little beyond what keeping pace needs, no gust blows beyond the steady wind, and the tilt
+  needed to keep pace is one the airframe can touch down with (tagland.control.airframe);
+- go around from the final approach (above `go_around_final_min_m`) when the predicted touchdown
+  drifts off or the deck slides under the vehicle faster than `final_abort_rel_speed_m_s`;
 - go around below `go_around_below_m` when the deck outruns the vehicle (offset beyond
   `go_around_offset_factor` gate radii, or relative speed beyond `go_around_rel_speed_m_s`), its
   estimate grows too uncertain, or no commit comes within `commit_wait_s`; the go-around climbs to
@@ -34,6 +40,7 @@ import numpy as np
 from tagland.config.pilot import PilotConfig
 from tagland.control.airframe import touchdown_tilt_limit_deg
 from tagland.control.deck_tracker import DeckTracker
+from tagland.control.disturbance import DisturbanceObserver
 from tagland.control.laws import LawStatus, Steer, Verdicts
 from tagland.control.mission import State
 from tagland.control.pursuit import G, DragFit, _clamp_norm, heading_to_ned, ned_to_heading
@@ -46,6 +53,7 @@ class DeckLaw:
         self.config = cfg
         self.tracker = DeckTracker(cfg.estimator)
         self.drag = DragFit(cfg.pursuit)
+        self.gust = DisturbanceObserver(cfg.deck.gust_tau_s, cfg.pursuit.wind_max_m_s2)
         self.search_pattern = SearchPattern(cfg)
         self.tilt_limit_deg = touchdown_tilt_limit_deg(cfg.airframe)
         self.reset()
@@ -53,6 +61,7 @@ class DeckLaw:
     def reset(self) -> None:
         self.tracker.reset()
         self.drag.reset()
+        self.gust.reset()
         self.search_pattern.reset()
         self._t = 0.0
         self._g: dict | None = None  # the geometry of this step (see _geometry)
@@ -73,6 +82,7 @@ class DeckLaw:
         self._t = t
         if veh.vn is not None and veh.ve is not None and veh.yaw is not None:
             self.drag.update(t, veh.vn, veh.ve, veh.roll, veh.pitch, veh.yaw)
+            self.gust.update(t, veh.vn, veh.ve, veh.roll, veh.pitch, veh.yaw, self.drag.k)
         self.tracker.observe_vehicle(obs, t)
         hint = getattr(obs, "target_hint", None)
         if isinstance(hint, TargetHint):
@@ -111,8 +121,8 @@ class DeckLaw:
         age = t - self.tracker.last_frame_t if self.tracker.last_frame_t is not None else math.inf
         # the tilt that keeps pace with the deck: drag at its speed, the wind, its acceleration
         an, ae = est.accel_ne
-        need = math.degrees(math.atan(math.hypot(self.drag.k * vdn + self.drag.b[0] + an,
-                                                 self.drag.k * vde + self.drag.b[1] + ae) / G))
+        bn, be = self._push()
+        need = math.degrees(math.atan(math.hypot(self.drag.k * vdn + bn + an, self.drag.k * vde + be + ae) / G))
         d = c.deck
         r_ok = d.gate_radius_m + d.gate_radius_per_m * max(h, 0.0)
         return dict(est=est, pose=pose, e=(en, ee), v_rel=(rn, re), h=h, sigma=sigma, age=age, need=need,
@@ -163,7 +173,7 @@ class DeckLaw:
 
     def _touchdown_point(self, g: dict) -> tuple[float, float]:
         """(along, across) the deck's heading, m: the deck centre relative to the vehicle at the predicted touchdown."""
-        t_td = min(g["h"] / max(self.config.descent.fast_rate_m_s, 0.1), 0.5)
+        t_td = min(g["h"] / max(self.config.deck.fast_rate_m_s, 0.1), self.config.deck.touchdown_horizon_s)
         pn, pe = g["e"][0] + g["v_rel"][0] * t_td, g["e"][1] + g["v_rel"][1] * t_td
         return ned_to_heading(pn, pe, g["est"].heading_rad)
 
@@ -174,14 +184,20 @@ class DeckLaw:
         tilt = _tilt_deg(veh)
         if tilt - g["need"] > d.commit_max_tilt_deg:
             return None  # a gust (or a correction) leans it beyond what keeping pace needs: wait for a lull
-        along, across = self._touchdown_point(g)
+        if self._gust() > d.commit_max_gust_m_s2:
+            return None  # a gust is blowing: it may drop or turn in the final second
+        if math.hypot(*g["v_rel"]) > d.commit_max_rel_speed_m_s:
+            return None  # sliding over the deck: a skid meeting it would trip the vehicle
         k = 2.0 * g["sigma"]
-        if abs(across) + k > d.deck_half_width_m - d.commit_margin_m:
-            return None
-        if abs(along) + k > d.deck_half_length_m - d.commit_margin_m:
-            return None
-        if math.hypot(along, across) + k > d.commit_radius_m:
-            return None
+        # over the deck now and at the predicted touchdown: closing on the centre, the damping brakes the closing
+        # (a commit 0.41 m off, predicted to close to 0.11 m, touched down 0.43 m off)
+        for along, across in (ned_to_heading(g["e"][0], g["e"][1], g["est"].heading_rad), self._touchdown_point(g)):
+            if abs(across) + k > d.deck_half_width_m - d.commit_margin_m:
+                return None
+            if abs(along) + k > d.deck_half_length_m - d.commit_margin_m:
+                return None
+            if math.hypot(along, across) + k > d.commit_radius_m:
+                return None
         return (f"height {g['h']:.2f} m, touchdown predicted {math.hypot(along, across):.2f} m from the deck "
                 f"centre, tilt {tilt:.0f} deg, {g['need']:.0f} deg to keep pace")
 
@@ -189,8 +205,13 @@ class DeckLaw:
         """Committed, but the predicted touchdown drifted off: climb away while there is height to."""
         along, across = self._touchdown_point(g)
         off = math.hypot(along, across)
-        if g["age"] <= self.config.deck.coast_s and off > self.config.deck.final_abort_offset_m:
+        if g["age"] > self.config.deck.coast_s:
+            return None
+        if off > self.config.deck.final_abort_offset_m:
             return f"the touchdown drifted {off:.2f} m from the deck centre in the final approach"
+        rel = math.hypot(*g["v_rel"])
+        if rel > self.config.deck.final_abort_rel_speed_m_s:  # a gust: the skids would meet a deck sliding under them
+            return f"the deck slides {rel:.2f} m/s under the vehicle in the final approach"
         return None
 
     def entered(self, state, before, veh, t: float) -> None:
@@ -230,9 +251,21 @@ class DeckLaw:
         k = self.drag.k
         kp = _schedule(c, g["h"])
         pn, pe = _clamp_norm(kp * g["e"][0], kp * g["e"][1], c.p_max_m_s2)
-        a_n = k * vdn + self.drag.b[0] + an + pn + c.kd_per_s * g["v_rel"][0] + i_n
-        a_e = k * vde + self.drag.b[1] + ae + pe + c.kd_per_s * g["v_rel"][1] + i_e
+        bn, be = self._push()
+        a_n = k * vdn + bn + an + pn + c.kd_per_s * g["v_rel"][0] + i_n
+        a_e = k * vde + be + ae + pe + c.kd_per_s * g["v_rel"][1] + i_e
         return _tilt(a_n, a_e, yaw, max_tilt_deg)
+
+    def _push(self) -> tuple[float, float]:
+        """The tilt acceleration (world NE, m/s^2) that holds the air's push now: the gust observer's, else the wind fit's."""
+        if self.config.deck.gust_tau_s > 0.0 and self.gust.value is not None:
+            return self.gust.value
+        return self.drag.b[0], self.drag.b[1]
+
+    def _gust(self) -> float:
+        """The push beyond the steady wind's (m/s^2): a gust the vehicle is leaning into now."""
+        (pn, pe), (bn, be) = self._push(), self.drag.b
+        return math.hypot(pn - bn, pe - be)
 
     def _yaw(self, g: dict) -> float:
         """The yaw setpoint: towards the deck's heading, at most `yaw_step_max_deg` ahead of the vehicle's yaw.
@@ -257,9 +290,9 @@ class DeckLaw:
         rate = (d.fast_rate_m_s if g["h"] <= desc.fast_height_m else d.slow_rate_m_s) * gate
         if g["need"] > self.tilt_limit_deg and g["h"] <= d.decline_hold_m:
             return 0.0  # the deck asks for more tilt than a touchdown allows: stay up
-        if g["h"] < desc.final_height_m:
-            return min(rate, 0.0)  # wait here for a commit
-        return rate
+        # slow down into the final height and wait there for a commit: stopping 1 m/s at once overshot 0.4 m,
+        # to 0.6 m above the deck; sunk below it (a downdraught), climb back
+        return min(rate, max(d.settle_per_s * (g["h"] - desc.final_height_m), -d.settle_climb_m_s))
 
     def track(self, t: float, veh) -> Steer:
         g = self._g

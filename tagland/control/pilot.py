@@ -65,6 +65,7 @@ class Pilot:
         self._last_capture: float | None = None  # capture time of the last frame used
         self._yaw_ref: float | None = None
         self._climbing = False
+        self._touched = False  # a touchdown on the deck came before LANDED
         self._vz_des: float | None = None  # downward speed asked of the vertical loop this step
         self._log: tuple = ()
         self._log_n = 0
@@ -125,11 +126,18 @@ class Pilot:
             self._yaw_ref = veh.yaw
         if state is State.TOUCHDOWN:
             self.yaw_follow.reset()  # anchored at this contact
+            self._touched = True
         self.law.entered(state, before, veh, t)
         if state is State.SEARCH:
             self._climbing = before is State.LOST
 
     # ---- setpoints -------------------------------------------------------------------------
+
+    def _on_deck(self, veh, t: float) -> AttitudeSetpoint:
+        c = self.config
+        follow = c.mission.touchdown_yaw == "follow" and veh.yaw is not None
+        yaw = self.yaw_follow.setpoint(t, veh.yaw, self.law.deck_turn_rate(t)) if follow else self._yaw(veh)
+        return AttitudeSetpoint(roll=0.0, pitch=0.0, yaw=yaw, thrust=c.thrust.min_thrust)
 
     def _yaw(self, veh) -> float:
         if self.config.grid.yaw == "zero":
@@ -179,9 +187,7 @@ class Pilot:
         if state is State.GO_AROUND:
             return self._steer(self.law.go_around(t, veh), veh, t)
         if state is State.TOUCHDOWN:  # on the deck: level, minimum thrust, let the land detector work
-            follow = c.mission.touchdown_yaw == "follow" and veh.yaw is not None
-            yaw = self.yaw_follow.setpoint(t, veh.yaw, self.law.deck_turn_rate(t)) if follow else self._yaw(veh)
-            return AttitudeSetpoint(roll=0.0, pitch=0.0, yaw=yaw, thrust=c.thrust.min_thrust)
+            return self._on_deck(veh, t)
         if state is State.LOST:
             steer = self.law.lost(t, veh)
             return self._steer(steer, veh, t) if steer is not None else self._attitude(*self._brake(veh), 0.0, veh, t)
@@ -195,7 +201,10 @@ class Pilot:
                 return way if way is not None else HoldSetpoint()
             return LandSetpoint() if c.mission.abort_action == "land" else HoldSetpoint()
         if state is State.LANDED:
-            return LandSetpoint() if veh.armed else IdleSetpoint()
+            if not veh.armed:
+                return IdleSetpoint()
+            # on a deck that turns, LAND's held yaw would twist the skids: keep turning with it until disarmed
+            return self._on_deck(veh, t) if self._touched and c.mission.landed_setpoint == "touchdown" else LandSetpoint()
         return IdleSetpoint()
 
     def _publish(self, state: State, sp: Setpoint) -> None:

@@ -34,10 +34,12 @@ class YawFollower:
         self.rate = 0.0
 
     def setpoint(self, t: float, yaw: float, deck_rate: float | None = None) -> float:
-        if deck_rate is not None and math.isfinite(deck_rate):
+        known = deck_rate is not None and math.isfinite(deck_rate)
+        if known or self._anchor is not None:  # once anchored, a deck gone from view keeps turning at its last rate
             if self._anchor is None:
                 self._anchor = (t, yaw)
-            self.rate = min(max(deck_rate, -_MAX_RATE), _MAX_RATE)
+            if known:
+                self.rate = min(max(deck_rate, -_MAX_RATE), _MAX_RATE)
             return _wrap(self._anchor[1] + self.rate * (t - self._anchor[0] + self.lead))
         last, self._last = self._last, (t, yaw)
         if last is not None and 1e-3 < t - last[0] <= _MAX_GAP_S:

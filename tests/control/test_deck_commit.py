@@ -52,9 +52,16 @@ def test_no_commit_far_along_the_deck_nor_on_a_stale_or_steep_deck():
     assert law._commit_reason(_g(e=(along * math.cos(heading), along * math.sin(heading))), _veh()) is None
     assert law._commit_reason(_g(age=5.0), _veh()) is None
     assert law._commit_reason(_g(need=law.tilt_limit_deg + 1), _veh()) is None
-    # closing at 1 m/s towards a point 0.8 m ahead: the predicted touchdown (0.5 s on) is near the centre
-    assert law._commit_reason(_g(e=(0.8 * math.cos(heading), 0.8 * math.sin(heading)),
-                                 v_rel=(-1.6 * math.cos(heading), -1.6 * math.sin(heading))), _veh()) is not None
+    # closing slowly on a point 0.2 m ahead, the touchdown (the descent still to go, 0.9 s on) is predicted near the
+    # centre; drifting away from it, off the commit radius; closing fast, the skids would meet a deck sliding under
+    # them; and a point outside the radius now is not committed to, however fast it is closed on
+    ahead = (0.2 * math.cos(heading), 0.2 * math.sin(heading))
+    towards = lambda s: (-s * math.cos(heading), -s * math.sin(heading))  # noqa: E731
+    assert law._commit_reason(_g(e=ahead, v_rel=towards(0.2)), _veh()) is not None
+    assert law._commit_reason(_g(e=ahead, v_rel=towards(-0.2)), _veh()) is None
+    assert law._commit_reason(_g(e=ahead, v_rel=towards(law.config.deck.commit_max_rel_speed_m_s + 0.1)), _veh()) is None
+    further = (0.4 * math.cos(heading), 0.4 * math.sin(heading))
+    assert law._commit_reason(_g(e=further, v_rel=towards(0.45)), _veh()) is None
 
 
 def test_final_goes_around_when_the_touchdown_drifts_off():
@@ -89,3 +96,19 @@ def test_searching_with_a_fresh_hint_flies_towards_it():
     steer = law.search(0.4, SimpleNamespace(altitude_m=8.0, vn=0.0, ve=0.0))
     assert steer is not None and steer.roll_deg > 5.0  # yaw 0: east is to the right, roll right
     assert abs(steer.pitch_deg) < 1.0
+
+
+def test_no_commit_while_a_gust_blows_beyond_the_steady_wind():
+    law = _law()
+    law.drag.b = [1.0, 0.0]  # the steady wind's push
+    law.gust.value = (1.0, 0.5)
+    assert law._commit_reason(_g(), _veh()) is not None
+    law.gust.value = (1.0 + law.config.deck.commit_max_gust_m_s2 + 0.2, 0.0)
+    assert law._commit_reason(_g(), _veh()) is None
+
+
+def test_final_goes_around_when_the_deck_slides_under_the_vehicle():
+    law = _law()
+    fast = law.config.deck.final_abort_rel_speed_m_s + 0.1
+    assert law._final_off_reason(_g(v_rel=(0.0, fast))) is not None
+    assert law._final_off_reason(_g(v_rel=(0.0, fast - 0.2))) is None

@@ -59,5 +59,7 @@ def test_touchdown_yaw_turns_with_the_deck_not_with_the_vehicle():
     # the vehicle spins (a bounce): the setpoint does not chase it
     assert f.setpoint(10.1, 1.5, deck_rate=0.2) == pytest.approx(1.0 + 0.2 * 0.5)
     assert f.setpoint(10.2, 2.5, deck_rate=0.2) == pytest.approx(1.0 + 0.2 * 0.6)
+    # the deck leaves the view (landed, the camera 0.2 m above the board): keep turning at its last rate
+    assert f.setpoint(10.3, 2.5, deck_rate=None) == pytest.approx(1.0 + 0.2 * 0.7)
     f.reset()
     assert f.setpoint(0.0, -0.3, deck_rate=None) == pytest.approx(-0.3)  # no deck rate: the old rule

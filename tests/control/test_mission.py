@@ -185,6 +185,21 @@ def test_contact_in_final_cuts_thrust_until_the_autopilot_says_landed():
     _check_log(p)
 
 
+def test_landed_after_a_touchdown_keeps_the_touchdown_setpoint_until_disarmed_if_configured():
+    # LAND would hold the yaw it starts with while a turning deck twists the skids: keep the touchdown setpoint
+    p = _final_pilot(mission={"landed_setpoint": "touchdown"})
+    t = 1.1
+    for vz in (1.0, 1.0, 1.0, 0.0, 0.0, 0.0):
+        t += 0.1
+        p.step(blind(t, _sinking(vz)), t)
+    assert p.status.state == "touchdown"
+    t += 0.1
+    sp = p.step(blind(t, VehicleState(armed=True, landed=True)), t)
+    assert p.status.state == "landed" and sp == AttitudeSetpoint(0.0, 0.0, 0.0, PRESETS["tagland"].thrust.min_thrust)
+    t += 0.1
+    assert p.step(blind(t, VehicleState(armed=False, landed=True)), t) == IdleSetpoint()
+
+
 def test_no_contact_high_above_the_deck_or_before_descending():
     p = _final_pilot()
     t = 1.1
