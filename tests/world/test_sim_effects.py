@@ -38,8 +38,8 @@ def flight(tmp_path_factory):
 
 def test_deck_heaves_and_tilts_by_the_configured_amount(flight):
     sc, s, rows = flight
-    if s["sim_time_s"] < sc.max_duration - 0.1:
-        pytest.skip(f"the flight ended early ({s['outcome']})")
+    # the peaks need the whole 14 s (several periods): a flight that ends early must fail, not skip
+    assert s["sim_time_s"] >= sc.max_duration - 0.1, f"the flight ended early ({s['outcome']}): change its seed"
     assert np.nanmax(np.abs(_col(rows, "deck_heave_m"))) == pytest.approx(0.3, rel=0.03)
     assert np.nanmax(np.abs(_col(rows, "deck_roll_deg"))) == pytest.approx(5.0, rel=0.03)
     assert np.nanmax(np.abs(_col(rows, "deck_pitch_deg"))) == pytest.approx(2.0, rel=0.03)
@@ -77,13 +77,20 @@ def test_faults_fire_at_at_s_for_duration_s_and_the_summary_says_so(flight):
     assert len(s["decoys"]) == 2 and s["decoys"][1]["id"] == 0
 
 
-def test_a_link_loss_longer_than_com_of_loss_t_makes_the_autopilot_fail_safe(flight):
-    sc, s, rows = flight
-    events = [e for e in s["autopilot_events"] if 10.5 <= e["t"] <= 12.2]
-    offboard_rows = [r for r in rows if 10.0 <= float(r["t"]) < 10.5]
-    if not offboard_rows or offboard_rows[-1]["fc_mode"] != "offboard":
-        pytest.skip("not in offboard when the link was cut")
-    assert any(e["event"] == "offboard lost" for e in events), s["autopilot_events"]
+def test_a_link_loss_longer_than_com_of_loss_t_makes_the_autopilot_fail_safe(tmp_path):
+    # a flight of its own, made to be tracking in OFFBOARD when the link is cut: the rover drives a
+    # line under the take-off point, found at ~4.6 s from 6 m (the shared flight above searches in
+    # HOLD until the cut, so its check could only skip)
+    sc = ScenarioConfig(seed=2, max_duration=10.0, start_altitude=6.0, rover_path="line", rover_radius=6.0,
+                        faults=[{"kind": "link_loss", "at_s": 7.0, "duration_s": 1.5}])
+    s = simulate(sc, tmp_path / "run", video=False)
+    rows = _rows(tmp_path / "run" / "telemetry.csv")
+    assert [r["fc_mode"] for r in rows if 6.8 <= float(r["t"]) < 7.0] and all(
+        r["fc_mode"] == "offboard" for r in rows if 6.8 <= float(r["t"]) < 7.0)
+    events = [(e["t"], e["event"]) for e in s["autopilot_events"]]
+    lost = [t for t, e in events if e.startswith("offboard lost")]
+    assert lost and 7.0 + 0.8 <= lost[0] <= 7.0 + 1.2, events  # PX4's COM_OF_LOSS_T = 1 s after the last setpoint
+    assert any(t == lost[0] and e == "mode offboard -> rtl" for t, e in events), events  # COM_OBL_RC_ACT 0, no RC: NAV_RCL_ACT 2
 
 
 def test_same_seed_same_summary():
