@@ -47,7 +47,28 @@ _S6 = np.concatenate([_S, _S])  # a free joint's (linear, angular) velocity
 
 
 MIN_START_CLEARANCE_M = 2.0  # the board's half length plus the vehicle's half span
+# PX4's take-off climbs at MPC_TKO_SPEED (1.5 m/s): 1 s after arming the skids are ~0.6 m above
+# the 0.4 m deck. A rover that comes closer than the clearance before then runs the vehicle over
+# on the ground (a 10 m/s line from 5 m: 'tipped over' at 0.55 s), which no pilot can help.
+TAKEOFF_CLEAR_S = 1.0
 GROUND_PATTERNS = 16  # the seed picks one of this many ground textures (built once per process)
+
+
+def _check_takeoff_clearance(path, start_north: float, start_east: float) -> None:
+    """One-line UserError if the deck is within MIN_START_CLEARANCE_M of the take-off point at the
+    start or before the take-off has lifted the vehicle clear of it (TAKEOFF_CLEAR_S)."""
+    for k in range(int(round(TAKEOFF_CLEAR_S / 0.02)) + 1):
+        t = 0.02 * k
+        r = path.state(t)
+        gap = math.hypot(r.north - start_north, r.east - start_east)
+        if gap >= MIN_START_CLEARANCE_M:
+            continue
+        if k == 0:
+            raise UserError(f"scenario: the rover starts {gap:.1f} m from the vehicle (needs >= {MIN_START_CLEARANCE_M:g} m: "
+                            "the board is 3 m long); move the path or the start")
+        raise UserError(f"scenario: the rover comes within {gap:.2f} m of the take-off point {t:.2f} s after the start, "
+                        f"before the take-off clears the deck (needs >= {MIN_START_CLEARANCE_M:g} m for the first "
+                        f"{TAKEOFF_CLEAR_S:g} s); start the rover farther away (rover_radius, rover_phase_deg) or the vehicle elsewhere")
 
 
 @functools.lru_cache(maxsize=4)
@@ -125,12 +146,7 @@ class SimWorld:
         self._ground = m.geom("ground").id
         self.path = path_from_scenario(scenario)
         self.deck_motion = deck_motion_from_scenario(scenario)
-        r0 = self.path.state(0.0)
-        if math.hypot(r0.north - scenario.start_north, r0.east - scenario.start_east) < MIN_START_CLEARANCE_M:
-            raise UserError(
-                f"scenario: the rover starts {math.hypot(r0.north - scenario.start_north, r0.east - scenario.start_east):.1f} m "
-                f"from the vehicle (needs >= {MIN_START_CLEARANCE_M:g} m: the board is 3 m long); move the path or the start"
-            )
+        _check_takeoff_clearance(self.path, scenario.start_north, scenario.start_east)
         self.wind = Wind(scenario.wind, scenario.wind_direction_deg, scenario.gust, scenario.seed)
         self._wind_ned = self.wind.step(0.0)
         self._gusty = bool(self.wind.sigma[0] > 0.0)  # Wind.step draws gusts only then

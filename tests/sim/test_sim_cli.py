@@ -85,6 +85,25 @@ def test_rover_starting_on_the_vehicle(tmp_path, cli_error):
     assert not out.exists() and not list(tmp_path.iterdir())
 
 
+@pytest.mark.parametrize("speed", [8.0, 10.0])
+def test_a_rover_reaching_the_take_off_point_during_the_take_off(tmp_path, cli_error, speed):
+    # the default line starts 5 m before the take-off point: at 8-10 m/s the deck is there in
+    # 0.3-0.4 s, with the vehicle still on the ground (it used to end 'tipped over', run over)
+    f = tmp_path / "fast_line.toml"
+    f.write_text(f'rover_path = "line"\nrover_speed = {speed}\n')
+    out = tmp_path / "o"
+    cli_error(["sim", "--no-video", "--scenario", str(f), "--out", str(out)], "take-off point", "rover_radius")
+    assert not out.exists()
+
+
+def test_a_fast_rover_from_far_enough_away_flies():
+    from tagland.config.scenario import ScenarioConfig
+    from tagland.sim.world import SimWorld
+
+    SimWorld(ScenarioConfig(rover_path="line", rover_speed=10.0, rover_radius=13.0))  # 1.1 s to 2 m: clear
+    SimWorld(ScenarioConfig(preset="highway"))
+
+
 def test_flags_override_the_scenario_file(tmp_path):
     from tagland.cli.sim import load_scenario
 

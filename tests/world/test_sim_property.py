@@ -7,10 +7,11 @@ import tempfile
 from pathlib import Path
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, given, reject, settings
 from hypothesis import strategies as st
 
 from tagland.config.scenario import ScenarioConfig
+from tagland.errors import UserError
 from tagland.sim.runner import simulate
 
 pytestmark = pytest.mark.slow
@@ -62,7 +63,12 @@ def scenarios(draw):
 @given(sc=scenarios())
 def test_any_scenario_flies_without_exception_with_finite_state(sc, tmp_path_factory):
     out = tmp_path_factory.mktemp("prop") / "run"
-    s = simulate(sc, out, video=False)
+    try:
+        s = simulate(sc, out, video=False)
+    except UserError as exc:  # the one cross-field refusal: a deck on the take-off point during the take-off
+        assert "take-off point" in str(exc) or "rover starts" in str(exc), exc
+        assert not out.exists()
+        reject()
     assert s["outcome"] in OUTCOMES
     assert math.isfinite(s["max_tilt_deg"]) and s["sim_time_s"] <= sc.max_duration + 0.01
     for f, spec in zip(s["faults"], sc.faults):
