@@ -7,7 +7,7 @@ import tempfile
 from pathlib import Path
 
 import pytest
-from hypothesis import HealthCheck, given, reject, settings
+from hypothesis import HealthCheck, example, given, reject, settings
 from hypothesis import strategies as st
 
 from tagland.config.scenario import ScenarioConfig
@@ -61,6 +61,10 @@ def scenarios(draw):
 
 @settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(sc=scenarios())
+@example(sc=ScenarioConfig(  # found by this test: a camera frozen from t = 0 through the take-off repeated a
+    # frame whose pose had been forgotten 64 frames later, before the pilot's first look (KeyError)
+    rover_radius=3.0, rover_speed=0.0, start_altitude=2.77, controller="paper", max_duration=4.18,
+    faults=[{"kind": "camera_freeze", "at_s": 0.0, "duration_s": 3.04}]))
 def test_any_scenario_flies_without_exception_with_finite_state(sc, tmp_path_factory):
     out = tmp_path_factory.mktemp("prop") / "run"
     try:
