@@ -26,6 +26,28 @@ from tagland.types import Observation, VehicleState
 PACE_LEAD_S = 0.005  # a paced detection ends this long before the pilot's step
 
 
+class StepPacer:
+    """When to start the next detection: one per pilot step, ending PACE_LEAD_S before it.
+
+    Pure (times are passed in), so the policy is tested without threads or a wall clock. The
+    detection's duration is learned as an exponential average of the measured ones.
+    """
+
+    def __init__(self, detect_s: float = 0.02) -> None:
+        self.detect_ema_s = detect_s
+        self.served: float | None = None  # the step the last detection was for
+
+    def wait_s(self, step: float, now: float) -> float | None:
+        """How long to wait before detecting for `step` (None: that step is served already)."""
+        if step == self.served:
+            return None
+        return max(0.0, step - (self.detect_ema_s + PACE_LEAD_S) - now)
+
+    def record(self, step: float | None, detect_s: float) -> None:
+        self.served = step
+        self.detect_ema_s += 0.2 * (detect_s - self.detect_ema_s)
+
+
 class VisionWorker(WorkerThread):
     def __init__(self, source, camera, board, state_at: Callable[[float], VehicleState], t0_mono: float,
                  decimate: float = 1.0, on_frame: Callable[[float], None] | None = None,
@@ -37,8 +59,7 @@ class VisionWorker(WorkerThread):
         self._t0 = t0_mono
         self._on_frame = on_frame
         self._next_step = next_step  # -> time.monotonic() of the pilot's next step (None: not yet known)
-        self._served: float | None = None  # the step the last detection was for
-        self._detect_ema_s = 0.02  # how long a detection takes, for the pacing lead
+        self._pacer = StepPacer()
         self._detector = TrackingDetector(board, decimate=decimate)
         self._lock = threading.Lock()
         self._obs: Observation | None = None
@@ -66,8 +87,8 @@ class VisionWorker(WorkerThread):
             step = self._next_step()
             if step is None:
                 return None
-            if step != self._served:
-                wait = step - (self._detect_ema_s + PACE_LEAD_S) - time.monotonic()
+            wait = self._pacer.wait_s(step, time.monotonic())
+            if wait is not None:
                 if wait > 0.0:
                     self._stop.wait(wait)
                 return step
@@ -95,8 +116,7 @@ class VisionWorker(WorkerThread):
                 self.error = f"vision: {exc.__class__.__name__}: {exc}"
                 continue
             dt = time.perf_counter() - c0
-            self._served = step
-            self._detect_ema_s += 0.2 * (dt - self._detect_ema_s)
+            self._pacer.record(step, dt)
             self.detect_s += dt
             self.detect_max_s = max(self.detect_max_s, dt)
             if self.last_frame is not None:

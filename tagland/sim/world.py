@@ -47,9 +47,10 @@ _S6 = np.concatenate([_S, _S])  # a free joint's (linear, angular) velocity
 
 
 MIN_START_CLEARANCE_M = 2.0  # the board's half length plus the vehicle's half span
-# PX4's take-off climbs at MPC_TKO_SPEED (1.5 m/s): 1 s after arming the skids are ~0.6 m above
-# the 0.4 m deck. A rover that comes closer than the clearance before then runs the vehicle over
-# on the ground (a 10 m/s line from 5 m: 'tipped over' at 0.55 s), which no pilot can help.
+# PX4's take-off climbs at MPC_TKO_SPEED (1.5 m/s): 1 s after arming the skids are ~0.7 m above
+# the 0.4 m deck (a line flight's telemetry: the body's d from -0.22 m at rest to -1.34 m at 1 s).
+# A rover that comes closer than the clearance before then runs the vehicle over on the ground
+# (a 10 m/s line from 5 m: 'tipped over' at 0.55 s), which no pilot can help.
 TAKEOFF_CLEAR_S = 1.0
 GROUND_PATTERNS = 16  # the seed picks one of this many ground textures (built once per process)
 

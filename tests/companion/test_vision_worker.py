@@ -9,7 +9,7 @@ import time
 import numpy as np
 
 from tagland.companion.camera_source import Frame
-from tagland.companion.vision_worker import VisionWorker
+from tagland.companion.vision_worker import PACE_LEAD_S, StepPacer, VisionWorker
 from tagland.types import VehicleState
 from tagland.vision.board import default_board
 from tagland.vision.camera import default_camera
@@ -82,6 +82,25 @@ def test_detection_is_paced_by_the_pilot_one_per_step_ending_before_it():
     time.sleep(1.3)
     worker.stop()
     served = [d for d in done if steps[0] - 0.1 < d < steps[9]]
-    assert 8 <= len(served) <= 10  # ~one per step over 0.9 s, not 27 (30 fps)
-    before = [min((s - d for s in steps if s >= d), default=1.0) for d in served]
-    assert sorted(before)[len(before) // 2] < 0.05  # most end just before their step
+    # At most one per step over 0.9 s, not 27 (30 fps). A loaded machine may detect fewer, never
+    # more; when each ends is the pacer's (tested below without a clock).
+    assert 1 <= len(served) <= 10
+
+
+def test_the_pacer_ends_one_detection_just_before_each_step_once_it_knows_their_length():
+    pacer = StepPacer(detect_s=0.02)
+    now, ends = 0.0, []
+    for k in range(1, 21):
+        step = 0.1 * k
+        wait = pacer.wait_s(step, now)
+        assert wait is not None and wait >= 0.0
+        now += wait + 0.04  # each detection takes 40 ms, twice the pacer's first guess
+        pacer.record(step, 0.04)
+        ends.append(step - now)
+        assert pacer.wait_s(step, now) is None  # that step is served: no second detection for it
+    assert ends[0] < 0.0  # the first guess was short: it ends 15 ms late
+    assert all(abs(e - PACE_LEAD_S) < 1e-3 for e in ends[-5:])  # then PACE_LEAD_S before the step
+
+
+def test_a_late_step_is_detected_at_once():
+    assert StepPacer().wait_s(1.0, now=1.5) == 0.0

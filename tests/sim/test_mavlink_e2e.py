@@ -29,6 +29,13 @@ TAGLAND = [sys.executable, "-m", "tagland.cli.main"]
 ROOT = Path(__file__).resolve().parents[2]
 
 
+# The simulator serves frames in real time; on a machine loaded past its cores (load 6-9 on 2 here)
+# it falls behind and frame gaps passed fly's default 1 s camera watchdog ("camera stalled"). The
+# latency test is about the latency, not the watchdog (tests/companion/test_watchdog.py), so it
+# gives the camera 3 s.
+LOADED_MACHINE_CAMERA_LIMIT = ("--watchdog-camera-limit", "3")
+
+
 def _free_tcp_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
@@ -269,7 +276,8 @@ def test_deck_pilot_lands_through_camera_latency(tmp_path):
             _wait_camera(sim.cam)
             flown = subprocess.run(
                 [*TAGLAND, "fly", "--connect", f"udpin://127.0.0.1:{port}", "--camera", sim.cam, "--controller", "deck",
-                 "--out", str(tmp_path / "fly"), "--max-duration", "55", "--set-failsafe", "hold"],
+                 "--out", str(tmp_path / "fly"), "--max-duration", "55", "--set-failsafe", "hold",
+                 *LOADED_MACHINE_CAMERA_LIMIT],
                 capture_output=True, text=True, timeout=90, cwd=ROOT,
             )
             sim.proc.wait(timeout=30)

@@ -14,7 +14,7 @@ from __future__ import annotations
 import os
 
 from tagland.errors import UserError
-from tagland.sim.mavlink.link import parse_link_url, resolve
+from tagland.sim.mavlink.link import LinkUrl, parse_link_url, resolve
 from tagland.sim.mavlink.local_frame import LocalFrame
 from tagland.types import TargetHint
 
@@ -23,7 +23,7 @@ HEARTBEAT_S = 1.0
 MAV_TYPE_GROUND_ROVER, MAV_AUTOPILOT_GENERIC = 10, 0
 
 
-def parse_rover_gnss_url(url: str):
+def parse_rover_gnss_url(url: str) -> LinkUrl:
     """Only a destination makes sense (the rover sends to fly's listening port): udpout / udp://HOST:PORT."""
     link = parse_link_url(url, "--rover-gnss")
     if link.scheme != "udpout":
@@ -36,11 +36,12 @@ def parse_rover_gnss_url(url: str):
 class RoverGnssSender:
     """Sends each newly delivered TargetHint (world NED) as GLOBAL_POSITION_INT."""
 
-    def __init__(self, url: str, frame: LocalFrame, deck_down_m: float = 0.0) -> None:
+    def __init__(self, url: LinkUrl, frame: LocalFrame, deck_down_m: float = 0.0) -> None:
+        """`url`: from parse_rover_gnss_url (checked and resolved once, before the flight starts)."""
         os.environ.setdefault("MAVLINK20", "1")
         from pymavlink import mavutil
 
-        self.url = parse_rover_gnss_url(url)
+        self.url = url
         self.frame, self.deck_down_m = frame, deck_down_m
         self._conn = mavutil.mavlink_connection(self.url.pymavlink_device(), source_system=ROVER_SYSID,
                                                 source_component=1)

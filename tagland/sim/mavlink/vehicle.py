@@ -84,8 +84,8 @@ def serve(
 
     link = parse_link_url(mavlink_url, "--mavlink")
     gcs = parse_link_url(gcs_url, "--gcs") if gcs_url else None
-    if rover_gnss_url is not None:
-        parse_rover_gnss_url(rover_gnss_url)
+    rover_url = parse_rover_gnss_url(rover_gnss_url) if rover_gnss_url is not None else None
+    if rover_url is not None:
         if scenario.target_hint is None:  # the reports need an error model: the documented defaults
             from tagland.config.target_hint import TargetHintConfig
 
@@ -105,7 +105,7 @@ def serve(
     camera = rover = None
     try:
         camera = CameraStreamServer(camera_url) if camera_url else None
-        rover = RoverGnssSender(rover_gnss_url, server.frame) if rover_gnss_url else None
+        rover = RoverGnssSender(rover_url, server.frame) if rover_url else None
     except UserError:
         server.close()
         if camera is not None:
