@@ -32,11 +32,12 @@ def euler_to_R(roll: float, pitch: float, yaw: float) -> np.ndarray:
 
 def R_to_euler(R: np.ndarray) -> tuple[float, float, float]:
     """Rotation world NED <- body FRD -> ZYX Euler angles (roll, pitch, yaw), radians."""
-    return (
-        math.atan2(R[2, 1], R[2, 2]),
-        -math.asin(max(-1.0, min(1.0, R[2, 0]))),
-        math.atan2(R[1, 0], R[0, 0]),
-    )
+    return euler_of_rows(np.asarray(R, dtype=np.float64).ravel().tolist())
+
+
+def euler_of_rows(R) -> tuple[float, float, float]:
+    """`R_to_euler` of a rotation given as its 9 entries row-major (plain floats: the 250 Hz path)."""
+    return math.atan2(R[7], R[8]), -math.asin(max(-1.0, min(1.0, R[6]))), math.atan2(R[3], R[0])
 
 
 def yaw_matrix(yaw: float) -> np.ndarray:
@@ -88,8 +89,8 @@ def geodetic_to_ned(origin: tuple[float, float, float], lat: float, lon: float, 
 
 def quaternion_xyzw(R: np.ndarray) -> tuple[float, float, float, float]:
     """Unit quaternion (x, y, z, w) of a rotation matrix (Shepperd's method, w >= 0); plain floats,
-    as it runs for every transform of the flight log."""
-    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = np.asarray(R, dtype=np.float64).tolist()
+    as it runs for every transform of the flight log. R: a 3x3 array or nested rows of floats."""
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R.tolist() if isinstance(R, np.ndarray) else R
     tr = r00 + r11 + r22
     if tr > 0:
         s = 2.0 * math.sqrt(tr + 1.0)

@@ -22,6 +22,7 @@ channel on Foxglove's WebSocket protocol (`foxglove.start_server`, loopback by d
 
 from __future__ import annotations
 
+import json
 import math
 from pathlib import Path
 
@@ -69,6 +70,33 @@ def _num(x):
     return None if x is None or not math.isfinite(x) else float(x)
 
 
+def _json(fields: dict) -> bytes:
+    return json.dumps(_known(fields)).encode("utf-8")  # what foxglove.Channel.log does with a dict
+
+
+def _pilot_fields(st, obs) -> dict:
+    return {
+        "state": st.state.value if hasattr(st.state, "value") else str(st.state),
+        "cell_i": None if st.cell is None else int(st.cell[0]), "cell_j": None if st.cell is None else int(st.cell[1]),
+        "command_pitch_deg": _num(st.command_pitch_deg), "command_roll_deg": _num(st.command_roll_deg),
+        "pixel_width": _num(st.pixel_width), "height_estimate_m": _num(st.height_estimate_m),
+        "tracked_tag_id": st.tracked_tag_id, "descent_rate_m_s": _num(st.descent_rate_m_s),
+        "detections": None if obs is None else len(obs.detections),
+    }
+
+
+def _autopilot_fields(v, sp) -> dict:
+    att = sp if isinstance(sp, AttitudeSetpoint) else None
+    return {
+        "mode": None if v is None else v.mode.value, "armed": None if v is None else bool(v.armed),
+        "landed": None if v is None else bool(v.landed), "setpoint": setpoint_kind(sp),
+        "sp_roll_deg": None if att is None else float(np.degrees(att.roll)),
+        "sp_pitch_deg": None if att is None else float(np.degrees(att.pitch)),
+        "sp_yaw_deg": None if att is None else float(np.degrees(att.yaw)),
+        "sp_thrust": None if att is None else float(att.thrust),
+    }
+
+
 class FlightLog:
     def __init__(self, path: Path | str | None, camera, board, *, camera_offset_frd=(0.0, 0.0, 0.0),
                  live: bool = False, live_host: str = "127.0.0.1", live_port: int = 8765,
@@ -101,6 +129,7 @@ class FlightLog:
         self.pilot = foxglove.Channel("/pilot/status", schema=PILOT_SCHEMA, context=c)
         self.autopilot = foxglove.Channel("/autopilot", schema=AUTOPILOT_SCHEMA, context=c)
         self._slow_t: float | None = None
+        self._pilot_json = self._autopilot_json = None  # (what it encodes, ..., the JSON bytes)
         self.frames = 0
 
     @classmethod
@@ -120,34 +149,27 @@ class FlightLog:
     # ---- the record step ---------------------------------------------------------------------
 
     def record(self, rec) -> None:
-        """One StepRecord: transforms, the pilot's status, the autopilot's mode and setpoint."""
+        """One StepRecord: transforms, the pilot's status, the autopilot's mode and setpoint.
+
+        Every record logs one message on each channel. The pilot's status and the setpoint change
+        at the pilot's rate, not the telemetry's: their JSON is encoded once per change (status,
+        observation and setpoint are immutable, so they are compared by identity)."""
         from foxglove.messages import FrameTransforms
 
         t, ns = rec.t, _ns(rec.t)
         self._slow(t)
         self.tf.log(FrameTransforms(transforms=fm.flight_transforms(rec, self.camera_offset_frd)), log_time=ns)
-        st = rec.status
+        st, obs = rec.status, rec.observation
         if st is not None:
-            state = st.state.value if hasattr(st.state, "value") else str(st.state)
-            self.pilot.log(_known({
-                "state": state, "cell_i": None if st.cell is None else int(st.cell[0]),
-                "cell_j": None if st.cell is None else int(st.cell[1]),
-                "command_pitch_deg": _num(st.command_pitch_deg), "command_roll_deg": _num(st.command_roll_deg),
-                "pixel_width": _num(st.pixel_width), "height_estimate_m": _num(st.height_estimate_m),
-                "tracked_tag_id": st.tracked_tag_id, "descent_rate_m_s": _num(st.descent_rate_m_s),
-                "detections": None if rec.observation is None else len(rec.observation.detections),
-            }), log_time=ns)
+            if self._pilot_json is None or self._pilot_json[0] is not st or self._pilot_json[1] is not obs:
+                self._pilot_json = (st, obs, _json(_pilot_fields(st, obs)))
+            self.pilot.log(self._pilot_json[2], log_time=ns)
         v, sp = rec.vehicle, rec.setpoint
         if v is not None or sp is not None:
-            att = sp if isinstance(sp, AttitudeSetpoint) else None
-            self.autopilot.log(_known({
-                "mode": None if v is None else v.mode.value, "armed": None if v is None else bool(v.armed),
-                "landed": None if v is None else bool(v.landed), "setpoint": setpoint_kind(sp),
-                "sp_roll_deg": None if att is None else float(np.degrees(att.roll)),
-                "sp_pitch_deg": None if att is None else float(np.degrees(att.pitch)),
-                "sp_yaw_deg": None if att is None else float(np.degrees(att.yaw)),
-                "sp_thrust": None if att is None else float(att.thrust),
-            }), log_time=ns)
+            key = None if v is None else (v.mode, v.armed, v.landed)
+            if self._autopilot_json is None or self._autopilot_json[0] != key or self._autopilot_json[1] is not sp:
+                self._autopilot_json = (key, sp, _json(_autopilot_fields(v, sp)))
+            self.autopilot.log(self._autopilot_json[2], log_time=ns)
 
     def frame(self, t: float, gray: np.ndarray, detections=None, cell=None) -> None:
         """One camera frame at its capture time `t`, with the tags found in it and the pilot's cell."""

@@ -9,11 +9,12 @@ of the lens). Quaternions are (x, y, z, w) of the child frame in the parent fram
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
 
-from tagland.frames import euler_to_R, nadir_camera_rotation, quaternion_xyzw, yaw_matrix
+from tagland.frames import euler_to_R, quaternion_xyzw
 
 WORLD, MAP, VEHICLE, DECK, CAMERA = "world", "map", "vehicle", "deck", "camera"
 # ENU from NED: x_enu = east, y_enu = north, z_enu = -down
@@ -28,11 +29,12 @@ def ts(t: float):
     return Timestamp(sec, min(999_999_999, int(round((t - sec) * 1e9))))
 
 
-def transform(stamp, parent: str, child: str, translation, R: np.ndarray):
-    """One FrameTransform at `stamp` (a foxglove Timestamp: one per instant, shared by its transforms)."""
+def transform(stamp, parent: str, child: str, translation, R):
+    """One FrameTransform at `stamp` (a foxglove Timestamp: one per instant, shared by its transforms);
+    R: the child's axes in the parent, a 3x3 array or nested rows."""
     from foxglove.messages import FrameTransform, Quaternion, Vector3
 
-    x, y, z = (float(v) for v in translation)
+    x, y, z = translation.tolist() if isinstance(translation, np.ndarray) else (float(v) for v in translation)
     qx, qy, qz, qw = quaternion_xyzw(R)
     return FrameTransform(timestamp=stamp, parent_frame_id=parent, child_frame_id=child,
                           translation=Vector3(x=x, y=y, z=z), rotation=Quaternion(x=qx, y=qy, z=qz, w=qw))
@@ -45,21 +47,28 @@ def static_transforms(t: float) -> list:
 
 def flight_transforms(rec, camera_offset_frd) -> list:
     """world -> vehicle (truth if the path has it, else the autopilot's estimate), world -> deck
-    (simulator only), vehicle -> camera (the gimbal holds it nadir, turning with the heading)."""
+    (simulator only), vehicle -> camera (the gimbal holds it nadir, turning with the heading).
+    Plain floats: this runs for every telemetry row."""
     stamp, out = ts(rec.t), []
     tr, v = rec.truth, rec.vehicle
     if tr is not None:
-        pos, R_wv = tr.pos_ned, np.asarray(tr.R_ned_frd, dtype=np.float64)
+        pos, R_wv = tr.pos_ned, np.asarray(tr.R_ned_frd, dtype=np.float64).tolist()
     elif v is not None:
-        pos, R_wv = v.position_ned, euler_to_R(v.roll, v.pitch, v.yaw)
+        pos, R_wv = v.position_ned, euler_to_R(v.roll, v.pitch, v.yaw).tolist()
     else:
         return out
     out.append(transform(stamp, WORLD, VEHICLE, pos, R_wv))
-    R_wc = nadir_camera_rotation(math.atan2(R_wv[1, 0], R_wv[0, 0]))  # the gimbal: level, turning with the heading
-    out.append(transform(stamp, VEHICLE, CAMERA, camera_offset_frd, R_wv.T @ R_wc))
+    (a, b, c), (d, e, f), (g, h, i) = R_wv
+    yaw = math.atan2(d, a)  # the gimbal: level, turning with the heading
+    cy, sy = math.cos(yaw), math.sin(yaw)
+    # R_wv^T @ nadir_camera_rotation(yaw), whose columns are (-sin, cos, 0), (-cos, -sin, 0), (0, 0, 1)
+    R_vc = [[-sy * a + cy * d, -cy * a - sy * d, g], [-sy * b + cy * e, -cy * b - sy * e, h],
+            [-sy * c + cy * f, -cy * c - sy * f, i]]
+    out.append(transform(stamp, VEHICLE, CAMERA, camera_offset_frd, R_vc))
     if tr is not None:
         ro = tr.rover
-        out.append(transform(stamp, WORLD, DECK, (ro.north, ro.east, tr.deck_down), yaw_matrix(ro.yaw)))
+        cr, sr = math.cos(ro.yaw), math.sin(ro.yaw)
+        out.append(transform(stamp, WORLD, DECK, (ro.north, ro.east, tr.deck_down), [[cr, -sr, 0.0], [sr, cr, 0.0], [0.0, 0.0, 1.0]]))
     return out
 
 
@@ -89,16 +98,24 @@ def _color(r, g, b, a=1.0):
     return Color(r=r, g=g, b=b, a=a)
 
 
+@functools.lru_cache(maxsize=4)
+def _grid(width: int, height: int, grid_n: int) -> list:
+    """The line list of the 11x11 matrix's inner lines (the same for every frame of a camera)."""
+    from foxglove.messages import Point2
+
+    grid = []
+    for i in range(1, grid_n):
+        x, y = i * width / grid_n - 0.5, i * height / grid_n - 0.5
+        grid += [Point2(x=x, y=-0.5), Point2(x=x, y=height - 0.5), Point2(x=-0.5, y=y), Point2(x=width - 0.5, y=y)]
+    return grid
+
+
 def image_annotations(t: float, detections, cell, width: int, height: int, grid_n: int = 11):
     """Tag outlines and ids, the 11x11 matrix (Figure 4) and the pilot's selected cell."""
     from foxglove.messages import ImageAnnotations, Point2, PointsAnnotation, PointsAnnotationType, TextAnnotation
 
     stamp = ts(t)
-    grid = []
-    for i in range(1, grid_n):
-        x, y = i * width / grid_n - 0.5, i * height / grid_n - 0.5
-        grid += [Point2(x=x, y=-0.5), Point2(x=x, y=height - 0.5), Point2(x=-0.5, y=y), Point2(x=width - 0.5, y=y)]
-    points = [PointsAnnotation(timestamp=stamp, type=PointsAnnotationType.LineList, points=grid,
+    points = [PointsAnnotation(timestamp=stamp, type=PointsAnnotationType.LineList, points=_grid(width, height, grid_n),
                                outline_color=_color(1.0, 1.0, 1.0, 0.5), thickness=1.0)]
     texts = []
     if cell is not None:

@@ -1,7 +1,8 @@
 """A PX4-like flight controller for the simulated hexacopter; implements `tagland.flight.autopilot.Autopilot`.
 
 Structure follows PX4's multicopter stack (mc_pos_control -> mc_att_control -> mc_rate_control
--> control allocation), with PX4's default parameters where they carry over:
+-> control allocation; the loops below the modes are in sim/control_loops.py, in plain floats),
+with PX4's default parameters where they carry over:
 
 - position P (MPC_XY_P 0.95, MPC_Z_P 1.0) -> velocity PI (MPC_XY_VEL_P_ACC 1.8, MPC_XY_VEL_I_ACC 0.4,
   MPC_Z_VEL_P_ACC 4.0, MPC_Z_VEL_I_ACC 2.0; the D terms are left at 0) -> acceleration -> thrust
@@ -23,7 +24,7 @@ Modes: takeoff (MPC_TKO_SPEED; done within NAV_MC_ALT_RAD, then hold at the take
 hold, position (POSCTL without sticks: hold), offboard attitude, land (PX4's LAND speed profile,
 sim/px4_navigator.py), return (home at the current altitude, then land). Offboard loss: PX4's chain
 from COM_OBL_RC_ACT (flight/failsafe.py). Arming can be refused (`arm_refusal`). Land detector:
-PX4's (sim/land_detector.py), in every mode; auto-disarm COM_DISARM_LAND after landed.
+PX4's (sim/land_detector.py), in every mode, at its own 50 Hz; auto-disarm COM_DISARM_LAND after landed.
 
 State estimate (PX4's EKF stands in between truth and control): truth plus a constant attitude
 bias drawn from the seed (std 0.3 deg on roll and pitch, an IMU-alignment error) and slowly
@@ -41,7 +42,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from tagland.flight.failsafe import offboard_lost, setpoint_overdue
-from tagland.frames import R_to_euler, cross, euler_to_R
+from tagland.frames import euler_of_rows, euler_to_R
+from tagland.sim.control_loops import R9, Allocation, AttitudeRateLoop, VelocityLoop, matmul9
 from tagland.sim.hexacopter import HexacopterParams
 from tagland.sim.land_detector import LandDetectorInput, MulticopterLandDetector
 from tagland.sim.px4_navigator import Px4ModesMixin, land_speed, takeoff_reached
@@ -57,17 +59,24 @@ from tagland.types import FlightMode, VehicleState
 RATE_HZ = 250.0
 POSITION_EVERY = 3
 POSITION_HZ = RATE_HZ / POSITION_EVERY
+# PX4's land detector runs on its own 50 Hz schedule (LandDetector.h LAND_DETECTOR_UPDATE_INTERVAL
+# 20 ms), not on every gyro sample; its hysteresis times advance 20 ms a run.
+LAND_DETECTOR_HZ = 50.0
 ESTIMATE_ERROR_PERIOD_S = 0.02
 
 
 @dataclass
 class Kinematics:
-    """Vehicle truth handed to the controller each step: world NED, body FRD."""
+    """Vehicle truth handed to the controller each step: world NED, body FRD; plain floats."""
 
-    pos: np.ndarray
-    vel: np.ndarray
-    R: np.ndarray  # world NED <- body FRD
-    omega: np.ndarray  # body rates, FRD, rad/s
+    pos: tuple[float, float, float]
+    vel: tuple[float, float, float]
+    R: R9  # world NED <- body FRD, 9 floats row-major
+    omega: tuple[float, float, float]  # body rates, FRD, rad/s
+
+
+def _rotation9(roll: float, pitch: float, yaw: float) -> R9:
+    return tuple(euler_to_R(roll, pitch, yaw).ravel().tolist())
 
 
 class FlightController(Px4ModesMixin):
@@ -88,20 +97,20 @@ class FlightController(Px4ModesMixin):
         S = np.array([1.0, -1.0, -1.0])
         com = np.array(params.com_flu)
         self.rotor_frd = (np.array(params.rotor_pos_flu) - com) * S
-        dirs = np.array(params.rotor_dir, dtype=float)
-        A = np.vstack([np.ones(6), -self.rotor_frd[:, 1], self.rotor_frd[:, 0], dirs * params.moment_constant])
-        self.alloc = np.linalg.pinv(A)  # 6x4: [F, tx, ty, tz] -> rotor thrusts
+        self.allocation = Allocation(params, self.rotor_frd)
         self.J = np.array(params.inertia_flu) * np.outer(S, S)  # FLU -> FRD
-        self.f_max = params.max_rotor_thrust
+        self.velocity_loop = VelocityLoop(self.c, self.px4, params, self.thrust_model)
+        self.attitude_loop = AttitudeRateLoop(self.c, self.J, dt)
         self.land_detector = MulticopterLandDetector(self.px4, self.hover)
         rng = np.random.default_rng([seed, 0xFC])
         b = np.radians(self.c.attitude_bias_std_deg) * rng.normal(size=2)
-        self.R_bias = euler_to_R(b[0], b[1], 0.0)
+        self.R_bias = _rotation9(b[0], b[1], 0.0)
         self._est_rng = rng
         self._est_sigma = np.array([self.c.position_error_std_m] * 3 + [self.c.velocity_error_std_m_s] * 3)
         self._est_err = self._est_sigma * rng.normal(size=6)
+        self._est_err_f = self._est_err.tolist()
         self._est_err_t = 0.0
-        self.position_glitch_ned = np.zeros(3)  # a gps_glitch fault (tagland.sim.faults) shifts the estimate
+        self.position_glitch_ned = (0.0, 0.0, 0.0)  # a gps_glitch fault (tagland.sim.faults) shifts the estimate
         self.home = np.zeros(3)
         self.now = 0.0
         self.armed = False
@@ -112,7 +121,6 @@ class FlightController(Px4ModesMixin):
         self._pos_sp = np.zeros(3)
         self._yaw_sp = 0.0
         self._takeoff_alt = 0.0
-        self._vel_int = np.zeros(3)
         self._collective = 0.0
         self._est: Kinematics | None = None
         self.ground_contact = False
@@ -120,26 +128,24 @@ class FlightController(Px4ModesMixin):
         self._landed_at = None
         self._takeoff_t = -1e9
         self.events: list[tuple[float, str]] = []
-        self._alloc_f = self.alloc.tolist()
-        self._J_f = self.J.tolist()
-        self._rate_max = [math.radians(v) for v in self.c.rate_max_deg]
-        self._rate_i_f = [0.0, 0.0, 0.0]
         self._target_R = self._target_R_key = None
+        self._level_R = self._level_R_key = None
         self._pos_due = 0.0
+        self._land_due = 0.0
         self._pos_out = None
         self._pos_mode = None
-        self._R_sp = np.eye(3)
+        self._R_sp: R9 = (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0)
 
     # ---- Autopilot protocol ----------------------------------------------------------------
     def state(self) -> VehicleState:
         k = self._est
         if k is None:
             return VehicleState(armed=self.armed, landed=self.landed, mode=self.mode, time_s=self.now)
-        r, p, y = R_to_euler(k.R)
+        r, p, y = euler_of_rows(k.R)
         return VehicleState(
-            roll=r, pitch=p, yaw=y, velocity_ned=tuple(k.vel.tolist()),
+            roll=r, pitch=p, yaw=y, velocity_ned=k.vel,
             altitude_m=float(self.home[2] - k.pos[2]), armed=self.armed, landed=self.landed, mode=self.mode,
-            position_ned=tuple(k.pos.tolist()), time_s=self.now,
+            position_ned=k.pos, time_s=self.now,
         )
 
     def arm(self) -> bool:
@@ -148,11 +154,11 @@ class FlightController(Px4ModesMixin):
         if not self.armed:
             self.armed = True
             if self._est is not None and self.landed:
-                self.home = self._est.pos.copy()  # PX4 sets home where it arms
+                self.home = np.array(self._est.pos)  # PX4 sets home where it arms
             if self.landed:  # armed on the ground (MAVSDK arms, then takes off): COM_DISARM_PRFLT
                 self._landed_at = self.now + self.px4["COM_DISARM_PRFLT"] - self.px4["COM_DISARM_LAND"]
-            self._rate_i_f = [0.0, 0.0, 0.0]
-            self._vel_int[:] = 0.0
+            self.attitude_loop.reset()
+            self.velocity_loop.reset()
             self._log("armed")
         return True
 
@@ -169,9 +175,9 @@ class FlightController(Px4ModesMixin):
             return False
         self.arm()
         self._set_mode(FlightMode.TAKEOFF)
-        self._pos_sp = self._est.pos.copy()
+        self._pos_sp = np.array(self._est.pos)
         self._takeoff_alt = float(altitude_m)
-        self._yaw_sp = R_to_euler(self._est.R)[2]
+        self._yaw_sp = euler_of_rows(self._est.R)[2]
         self.landed = False
         self.land_detector.reset()
         self._takeoff_t = self.now
@@ -187,7 +193,7 @@ class FlightController(Px4ModesMixin):
         if self._est is None or not self.armed:
             return False
         self._set_mode(FlightMode.LAND)
-        self._pos_sp = self._est.pos.copy()
+        self._pos_sp = np.array(self._est.pos)
         return True
 
     def set_attitude_target(self, roll: float, pitch: float, yaw: float, thrust: float, t: float) -> None:
@@ -214,9 +220,12 @@ class FlightController(Px4ModesMixin):
         if t - self._est_err_t >= ESTIMATE_ERROR_PERIOD_S - 1e-9:  # EKF error: Gauss-Markov at 50 Hz
             phi = math.exp(-(t - self._est_err_t) / self.c.estimate_error_tau_s)
             self._est_err = phi * self._est_err + math.sqrt(1 - phi * phi) * self._est_sigma * self._est_rng.normal(size=6)
+            self._est_err_f = self._est_err.tolist()
             self._est_err_t = t
-        e = self._est_err
-        est = Kinematics(kin.pos + e[:3] + self.position_glitch_ned, kin.vel + e[3:], kin.R @ self.R_bias, kin.omega)
+        e0, e1, e2, e3, e4, e5 = self._est_err_f
+        (pn, pe, pd), (vn, ve, vd), (gn, ge, gd) = kin.pos, kin.vel, self.position_glitch_ned
+        est = Kinematics((pn + e0 + gn, pe + e1 + ge, pd + e2 + gd), (vn + e3, ve + e4, vd + e5),
+                         matmul9(kin.R, self.R_bias), kin.omega)
         self._est = est
         if not self.armed:
             self._collective = 0.0
@@ -228,10 +237,9 @@ class FlightController(Px4ModesMixin):
                 return [0.0] * 6
 
         if self.mode == FlightMode.OFFBOARD:
-            r, p, y, thrust = self._target
             if self._target_R_key != self._target:
-                self._target_R, self._target_R_key = euler_to_R(r, p, y), self._target
-            R_sp, collective = self._target_R, thrust
+                self._target_R, self._target_R_key = _rotation9(*self._target[:3]), self._target
+            R_sp, collective = self._target_R, self._target[3]
             self._pos_due = 0.0
         else:
             if t >= self._pos_due - 1e-9 or self._pos_out is None or self._pos_mode != self.mode:
@@ -241,23 +249,27 @@ class FlightController(Px4ModesMixin):
             R_sp, collective = self._pos_out
             if self.landed:  # mc_pos_control idles on the ground (TakeoffHandling: no take-off asked for)
                 collective = 0.0
-        self._land_detector(est, collective)
-        if not self.armed:
-            return [0.0] * 6
+        if t >= self._land_due - 1e-9:
+            self._land_due = t + 1.0 / LAND_DETECTOR_HZ
+            self._land_detector(est, collective)
+            if not self.armed:
+                return [0.0] * 6
         if self.ground_contact and self.mode == FlightMode.LAND:
-            R_sp = euler_to_R(0.0, 0.0, self._yaw_sp)  # PX4 stops horizontal control on ground contact
+            if self._level_R_key != self._yaw_sp:  # PX4 stops horizontal control on ground contact
+                self._level_R, self._level_R_key = _rotation9(0.0, 0.0, self._yaw_sp), self._yaw_sp
+            R_sp = self._level_R
         if self.landed:
             collective = 0.0
         self._collective = collective
         self._R_sp = R_sp
-        tx, ty, tz = self._attitude_rate_control(est, R_sp)
-        return self._allocate(self.thrust_model.force(collective) if collective > 0 else 0.0, tx, ty, tz)
+        tx, ty, tz = self.attitude_loop.torque(R_sp, est.R, est.omega, self.landed)
+        return self.allocation.motor_commands(self.thrust_model.force(collective) if collective > 0 else 0.0, tx, ty, tz)
 
-    def _position_control(self, k: Kinematics) -> tuple[np.ndarray, float]:
-        # plain floats (83 Hz, 3-vectors: numpy's per-call cost was most of it); NED throughout
-        c, dt = self.c, 1.0 / POSITION_HZ
+    def _position_control(self, k: Kinematics) -> tuple[R9, float]:
+        """mc_pos_control: this mode's velocity setpoint (NED) from the position setpoint, then the velocity loop."""
+        c = self.c
         sn, se, sd = self._pos_sp.tolist()  # this step's setpoint, before a mode change below moves it
-        pn, pe, pd = k.pos.tolist()
+        pn, pe, pd = k.pos
         if self.mode == FlightMode.TAKEOFF:
             target_z = float(self.home[2]) - self._takeoff_alt
             if takeoff_reached(self.px4, pd - target_z):  # then loiter at the take-off altitude
@@ -274,94 +286,12 @@ class FlightController(Px4ModesMixin):
             vn, ve = c.xy_p * (sn - pn), c.xy_p * (se - pe)
             vd = max(-c.z_vel_max_up, min(self.px4["MPC_Z_VEL_MAX_DN"], c.z_p * (sd - pd)))
         self._vz_sp = float(vd)
-        vxy = math.hypot(vn, ve)
-        if vxy > c.xy_vel_max:
-            vn, ve = vn * (c.xy_vel_max / vxy), ve * (c.xy_vel_max / vxy)
-        wn, we, wd = k.vel.tolist()
-        en, ee, ed = vn - wn, ve - we, vd - wd
-        if self.landed or self.ground_contact:
-            en = ee = 0.0
-        i0, i1, i2 = self._vel_int.tolist()
-        i0 = min(5.0, max(-5.0, i0 + c.xy_vel_i * en * dt))  # dt: position-loop period
-        i1 = min(5.0, max(-5.0, i1 + c.xy_vel_i * ee * dt))
-        i2 = min(5.0, max(-5.0, i2 + c.z_vel_i * ed * dt))
-        self._vel_int[:] = (i0, i1, i2)
-        g = self.p.gravity
-        # specific force wanted, NED
-        fn, fe, fd = c.xy_vel_p * en + i0, c.xy_vel_p * ee + i1, c.z_vel_p * ed + i2 - g
-        up = -fd
-        if up < 0.1 * g:
-            fd = -0.1 * g
-            up = 0.1 * g
-        horiz = math.hypot(fn, fe)
-        tmax = math.tan(math.radians(c.tilt_max_deg))
-        if horiz > up * tmax:
-            fn, fe = fn * (up * tmax / horiz), fe * (up * tmax / horiz)
-        # Thrust along body -z: body z points opposite the wanted force.
-        f = math.sqrt(fn * fn + fe * fe + fd * fd)
-        zn, ze, zd = -fn / f, -fe / f, -fd / f
-        cy, sy = math.cos(self._yaw_sp), math.sin(self._yaw_sp)
-        yn, ye, yd = -zd * sy, zd * cy, zn * sy - ze * cy  # z_b x (cos yaw, sin yaw, 0)
-        ny = math.sqrt(yn * yn + ye * ye + yd * yd)
-        yn, ye, yd = yn / ny, ye / ny, yd / ny
-        xn, xe, xd = ye * zd - yd * ze, yd * zn - yn * zd, yn * ze - ye * zn  # y_b x z_b
-        R_sp = np.array([[xn, yn, zn], [xe, ye, ze], [xd, yd, zd]])
-        collective = self.thrust_model.setpoint(f * self.p.mass_kg)
-        return R_sp, min(1.0, max(self.px4["MPC_THR_MIN"], collective))
+        return self.velocity_loop.step((vn, ve, vd), k.vel, self._yaw_sp, self.landed or self.ground_contact,
+                                       1.0 / POSITION_HZ)
 
     @property
     def hover(self) -> float:
         return self.thrust_model.hover
-
-    def _attitude_rate_control(self, k: Kinematics, R_sp: np.ndarray) -> tuple[float, float, float]:
-        """Attitude P on the rotation error, then rate PI; returns the body torque (FRD, N m)."""
-        c = self.c
-        a00, a01, a02, a10, a11, a12, a20, a21, a22 = R_sp.ravel().tolist()
-        b00, b01, b02, b10, b11, b12, b20, b21, b22 = k.R.ravel().tolist()
-        # M = R_sp^T R; the error is vee(M - M^T) / 2
-        m01 = a00 * b01 + a10 * b11 + a20 * b21
-        m02 = a00 * b02 + a10 * b12 + a20 * b22
-        m10 = a01 * b00 + a11 * b10 + a21 * b20
-        m12 = a01 * b02 + a11 * b12 + a21 * b22
-        m20 = a02 * b00 + a12 * b10 + a22 * b20
-        m21 = a02 * b01 + a12 * b11 + a22 * b21
-        e = (0.5 * (m21 - m12), 0.5 * (m02 - m20), 0.5 * (m10 - m01))
-        w = k.omega.tolist()
-        integ = self._rate_i_f
-        alpha = [0.0, 0.0, 0.0]
-        for i in range(3):
-            lim = self._rate_max[i]
-            rs = -c.att_p[i] * e[i]
-            rs = lim if rs > lim else (-lim if rs < -lim else rs)
-            err = rs - w[i]
-            if self.landed:
-                integ[i] = 0.0
-            else:
-                v = integ[i] + c.rate_i[i] * err * self.dt
-                integ[i] = c.rate_i_lim if v > c.rate_i_lim else (-c.rate_i_lim if v < -c.rate_i_lim else v)
-            alpha[i] = c.rate_p[i] * err + integ[i]
-        J = self._J_f
-        jw = [J[i][0] * w[0] + J[i][1] * w[1] + J[i][2] * w[2] for i in range(3)]
-        ja = [J[i][0] * alpha[0] + J[i][1] * alpha[1] + J[i][2] * alpha[2] for i in range(3)]
-        return (ja[0] + w[1] * jw[2] - w[2] * jw[1], ja[1] + w[2] * jw[0] - w[0] * jw[2], ja[2] + w[0] * jw[1] - w[1] * jw[0])
-
-    def _allocate(self, total_force: float, tx: float, ty: float, tz: float) -> list[float]:
-        """Rotor forces by the least-squares allocation, desaturated, then motor commands 0..1."""
-        f = [a0 * total_force + a1 * tx + a2 * ty + a3 * tz for a0, a1, a2, a3 in self._alloc_f]
-        hi, lo, fmax = max(f), min(f), self.f_max
-        shift = 0.0
-        if hi > fmax:
-            shift = -min(hi - fmax, max(0.0, lo))  # give up collective before roll/pitch
-        elif lo < 0.0:
-            shift = min(-lo, fmax - hi)
-        kf, w0, wmax = self.p.motor_constant, self.p.idle_rot_velocity, self.p.max_rot_velocity
-        out = []
-        for fi in f:
-            fi += shift
-            fi = 0.0 if fi < 0.0 else (fmax if fi > fmax else fi)
-            u = (math.sqrt(fi / kf) - w0) / wmax
-            out.append(0.0 if u < 0.0 else (1.0 if u > 1.0 else u))
-        return out
 
     # ---- land detector ---------------------------------------------------------------------
     def _land_detector(self, k: Kinematics, collective: float) -> None:
@@ -372,8 +302,8 @@ class FlightController(Px4ModesMixin):
         climb = self.mode != FlightMode.OFFBOARD  # offboard attitude: no climb-rate control
         ld = self.land_detector
         ld.hover = self.hover
-        landed = ld.update(LandDetectorInput(self.dt, self.armed, climb, self._vz_sp if climb else None,
-                                             collective, tuple(k.vel.tolist()), tuple(k.omega.tolist())))
+        landed = ld.update(LandDetectorInput(1.0 / LAND_DETECTOR_HZ, self.armed, climb, self._vz_sp if climb else None,
+                                             collective, k.vel, k.omega))
         self.ground_contact = ld.ground_contact.state
         if landed and not self.landed:
             self.landed = True
@@ -382,15 +312,15 @@ class FlightController(Px4ModesMixin):
         elif not landed and self.landed and self.armed:
             self.landed = False
         # commander: auto-disarm COM_DISARM_LAND after landing
-        if self.landed and self.armed and self.now - self._landed_at >= self.px4["COM_DISARM_LAND"]:
+        if self.landed and self.armed and self.now - self._landed_at >= self.px4["COM_DISARM_LAND"] - 1e-9:
             self.disarm()
 
     # ---- helpers ---------------------------------------------------------------------------
     def _enter_hold(self) -> None:
         self._set_mode(FlightMode.HOLD)
         if self._est is not None:
-            self._pos_sp = self._est.pos.copy()
-            self._yaw_sp = R_to_euler(self._est.R)[2]
+            self._pos_sp = np.array(self._est.pos)
+            self._yaw_sp = euler_of_rows(self._est.R)[2]
 
     def _set_mode(self, mode: FlightMode) -> None:
         if mode != self.mode:
@@ -403,7 +333,7 @@ class FlightController(Px4ModesMixin):
     @property
     def attitude_setpoint(self) -> tuple[float, float, float]:
         """The attitude the controller is steering to (roll, pitch, yaw, rad)."""
-        return R_to_euler(self._R_sp)
+        return euler_of_rows(self._R_sp)
 
     @property
     def collective(self) -> float:

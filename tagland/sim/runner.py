@@ -77,12 +77,13 @@ class _Frames:
         self.images: dict[int, np.ndarray] = {}
         self.in_use: int | None = None  # the frame the pilot sees (kept however old: a frozen camera repeats it)
 
-    def capture_due(self, t: float, still_needed: int | None = None) -> int | None:
+    def capture_due(self, t: float, still_needed: Callable[[], int | None] = lambda: None) -> int | None:
         """Capture frame k if due; forget poses older than `keep` frames, except the one in use and
-        any from `still_needed` on (the oldest content the vision link may still deliver: a camera
-        frozen since before the pilot's first look repeats a frame nobody has used yet)."""
+        any from `still_needed()` on (the oldest content the vision link may still deliver: a camera
+        frozen since before the pilot's first look repeats a frame nobody has used yet; asked only
+        when a frame is captured)."""
         if t + 1e-9 >= self.next_index * self.period:
-            k = self.next_index
+            k, still_needed = self.next_index, still_needed()
             self.poses[k] = (t, *self.world.camera_pose(), self.world.deck_pose())
             self.next_index += 1
             keep_from = k - self.keep if still_needed is None else min(k - self.keep, still_needed)
@@ -201,7 +202,7 @@ def _run(sc, pcfg, world, pilot, detect, frames, telem, log, apply_setpoint, bui
     verdict = None
     for n in range(n_max + 1):
         t = world.time
-        k = frames.capture_due(t, effects.oldest_content_needed())
+        k = frames.capture_due(t, effects.oldest_content_needed)
         if k is not None:
             effects.on_capture(k, t)
         effects.step(t, fc)

@@ -18,6 +18,7 @@ from tagland.sim.px4_params import PX4Params
 class ThrustModel:
     def __init__(self, p: HexacopterParams, px4: PX4Params) -> None:
         self.p, self.px4 = p, px4
+        self._hover: tuple[float, float] | None = None  # (THR_MDL_FAC, hover) of the last call
 
     def motor_command(self, u: float) -> float:
         """Motor command x of the thrust setpoint u (the positive root of a x^2 + (1 - a) x = u)."""
@@ -44,4 +45,7 @@ class ThrustModel:
     @property
     def hover(self) -> float:
         """The thrust setpoint that hovers (what PX4's hover-thrust estimator converges to)."""
-        return self.setpoint(self.p.mass_kg * self.p.gravity)
+        a = self.px4["THR_MDL_FAC"]  # the only live input: a client may set it
+        if self._hover is None or self._hover[0] != a:
+            self._hover = (a, self.setpoint(self.p.mass_kg * self.p.gravity))
+        return self._hover[1]

@@ -183,7 +183,7 @@ class SimWorld:
         self.decoys: tuple = ()  # decoy tags on the ground (tagland.sim.decoys), placed with the renderer
         self._contacts = (False, False, False)
         self._update_contacts()
-        self.autopilot.update(0.0, self._kinematics())
+        self.autopilot.update(0.0, self._fc_kinematics())
 
     # ---- stepping --------------------------------------------------------------------------
     def step_physics(self, n: int = 1) -> None:
@@ -201,7 +201,7 @@ class SimWorld:
             return
         self._set_rover(self._rover_now())  # the truth read at this time may have computed it already
         if self._steps % self._fc_every == 0:  # the autopilot's rate loop
-            self._set_motor_refs(self.autopilot.update(self.time, self._kinematics()))
+            self._set_motor_refs(self.autopilot.update(self.time, self._fc_kinematics()))
         self._motors_follow()
         if self._gusty:  # steady wind: the same air velocity every step
             self._wind_ned = self.wind.step(self.dt)
@@ -316,6 +316,13 @@ class SimWorld:
     def _kinematics(self) -> Kinematics:
         v = self._qv_view * _S6
         return Kinematics(pos=self._qp_view * _S, vel=v[:3], R=self._R_view.reshape(3, 3) * self._SS, omega=v[3:])
+
+    def _fc_kinematics(self) -> Kinematics:
+        """The same as `_kinematics`, in the plain floats the flight controller takes (no numpy per step)."""
+        qn, qw, qu = self._qp_view.tolist()
+        vx, vy, vz, wx, wy, wz = self._qv_view.tolist()
+        r00, r01, r02, r10, r11, r12, r20, r21, r22 = self._R_view.tolist()
+        return Kinematics((qn, -qw, -qu), (vx, -vy, -vz), (r00, -r01, -r02, -r10, r11, r12, -r20, r21, r22), (wx, -wy, -wz))
 
     def truth(self) -> Truth:
         k = self._kinematics()

@@ -56,7 +56,7 @@ class WorldEffects:
     def step(self, t: float, autopilot) -> list[LinkFrame]:
         if self.faults:
             self.active = self.faults.update(t)
-            autopilot.position_glitch_ned = self.faults.gps_offset_ned(t)
+            autopilot.position_glitch_ned = tuple(self.faults.gps_offset_ned(t).tolist())
         arrived = []
         while self._pending and self._pending[0].stamp <= t + 1e-9:
             self.latest = self._pending.popleft()

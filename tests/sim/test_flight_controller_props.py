@@ -11,7 +11,7 @@ from tagland.sim.world import SimWorld
 _WORLD = SimWorld(ScenarioConfig())
 _WORLD.autopilot.takeoff(4.0)
 _WORLD.advance(5.0)
-_K = _WORLD._kinematics()
+_K = _WORLD._fc_kinematics()
 
 anyfloat = st.floats(allow_nan=True, allow_infinity=True, width=64)
 

@@ -1,0 +1,154 @@
+"""The simulated autopilot's inner loops, below its modes (sim/flight_controller.py runs them):
+
+- `VelocityLoop`: mc_pos_control's velocity PI -> specific force -> thrust vector, tilt-limited
+  (MPC_TILTMAX_AIR), -> attitude setpoint about the yaw setpoint and collective thrust;
+- `AttitudeRateLoop`: mc_att_control's P on the rotation error, rate-limited, then mc_rate_control's
+  PI in physical units, -> body torque;
+- `Allocation`: least-squares inverse of the rotor effectiveness matrix, desaturated by shifting
+  collective thrust, -> motor commands 0..1.
+
+Plain floats throughout: these run at 250 Hz (the attitude and rate loops) and 83 Hz (velocity), on
+3-vectors, where numpy's per-call cost was most of the controller's time. Rotations are 9-tuples,
+row-major. Frames: world NED, body FRD; a rotation maps body FRD to world NED.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+R9 = tuple  # a 3x3 rotation as 9 floats, row-major
+
+
+def matmul9(a: R9, b: R9) -> R9:
+    """a @ b of two row-major 3x3 matrices."""
+    a00, a01, a02, a10, a11, a12, a20, a21, a22 = a
+    b00, b01, b02, b10, b11, b12, b20, b21, b22 = b
+    return (a00 * b00 + a01 * b10 + a02 * b20, a00 * b01 + a01 * b11 + a02 * b21, a00 * b02 + a01 * b12 + a02 * b22,
+            a10 * b00 + a11 * b10 + a12 * b20, a10 * b01 + a11 * b11 + a12 * b21, a10 * b02 + a11 * b12 + a12 * b22,
+            a20 * b00 + a21 * b10 + a22 * b20, a20 * b01 + a21 * b11 + a22 * b21, a20 * b02 + a21 * b12 + a22 * b22)
+
+
+class VelocityLoop:
+    """Velocity PI (integrator clamped to +-5 m/s^2) -> attitude setpoint and collective thrust."""
+
+    def __init__(self, c, px4, params, thrust_model) -> None:
+        self.c, self.px4, self.p, self.thrust_model = c, px4, params, thrust_model
+        self.integ = [0.0, 0.0, 0.0]
+
+    def reset(self) -> None:
+        self.integ = [0.0, 0.0, 0.0]
+
+    def step(self, v_sp: tuple[float, float, float], vel, yaw_sp: float, hold_xy: bool, dt: float) -> tuple[R9, float]:
+        """v_sp, vel: world NED m/s; hold_xy (landed or on the ground): no horizontal correction."""
+        c = self.c
+        vn, ve, vd = v_sp
+        vxy = math.hypot(vn, ve)
+        if vxy > c.xy_vel_max:
+            vn, ve = vn * (c.xy_vel_max / vxy), ve * (c.xy_vel_max / vxy)
+        wn, we, wd = vel
+        en, ee, ed = vn - wn, ve - we, vd - wd
+        if hold_xy:
+            en = ee = 0.0
+        i0, i1, i2 = self.integ
+        i0 = min(5.0, max(-5.0, i0 + c.xy_vel_i * en * dt))  # dt: the velocity loop's period
+        i1 = min(5.0, max(-5.0, i1 + c.xy_vel_i * ee * dt))
+        i2 = min(5.0, max(-5.0, i2 + c.z_vel_i * ed * dt))
+        self.integ = [i0, i1, i2]
+        g = self.p.gravity
+        # specific force wanted, NED
+        fn, fe, fd = c.xy_vel_p * en + i0, c.xy_vel_p * ee + i1, c.z_vel_p * ed + i2 - g
+        up = -fd
+        if up < 0.1 * g:
+            fd = -0.1 * g
+            up = 0.1 * g
+        horiz = math.hypot(fn, fe)
+        tmax = math.tan(math.radians(c.tilt_max_deg))
+        if horiz > up * tmax:
+            fn, fe = fn * (up * tmax / horiz), fe * (up * tmax / horiz)
+        # Thrust along body -z: body z points opposite the wanted force.
+        f = math.sqrt(fn * fn + fe * fe + fd * fd)
+        zn, ze, zd = -fn / f, -fe / f, -fd / f
+        cy, sy = math.cos(yaw_sp), math.sin(yaw_sp)
+        yn, ye, yd = -zd * sy, zd * cy, zn * sy - ze * cy  # z_b x (cos yaw, sin yaw, 0)
+        ny = math.sqrt(yn * yn + ye * ye + yd * yd)
+        yn, ye, yd = yn / ny, ye / ny, yd / ny
+        xn, xe, xd = ye * zd - yd * ze, yd * zn - yn * zd, yn * ze - ye * zn  # y_b x z_b
+        collective = self.thrust_model.setpoint(f * self.p.mass_kg)
+        return (xn, yn, zn, xe, ye, ze, xd, yd, zd), min(1.0, max(self.px4["MPC_THR_MIN"], collective))
+
+
+class AttitudeRateLoop:
+    """Attitude P on the rotation error, then rate PI; the torque includes the gyroscopic term."""
+
+    def __init__(self, c, inertia_frd: np.ndarray, dt: float) -> None:
+        self.c, self.dt = c, dt
+        self.J = np.asarray(inertia_frd, dtype=float).tolist()
+        self.rate_max = [math.radians(v) for v in c.rate_max_deg]
+        self.integ = [0.0, 0.0, 0.0]
+
+    def reset(self) -> None:
+        self.integ = [0.0, 0.0, 0.0]
+
+    def torque(self, R_sp: R9, R: R9, omega, landed: bool) -> tuple[float, float, float]:
+        """Body torque (FRD, N m) steering the attitude R towards R_sp; omega: body rates FRD, rad/s."""
+        c = self.c
+        a00, a01, a02, a10, a11, a12, a20, a21, a22 = R_sp
+        b00, b01, b02, b10, b11, b12, b20, b21, b22 = R
+        # M = R_sp^T R; the error is vee(M - M^T) / 2
+        m01 = a00 * b01 + a10 * b11 + a20 * b21
+        m02 = a00 * b02 + a10 * b12 + a20 * b22
+        m10 = a01 * b00 + a11 * b10 + a21 * b20
+        m12 = a01 * b02 + a11 * b12 + a21 * b22
+        m20 = a02 * b00 + a12 * b10 + a22 * b20
+        m21 = a02 * b01 + a12 * b11 + a22 * b21
+        e = (0.5 * (m21 - m12), 0.5 * (m02 - m20), 0.5 * (m10 - m01))
+        w = omega
+        integ = self.integ
+        alpha = [0.0, 0.0, 0.0]
+        for i in range(3):
+            lim = self.rate_max[i]
+            rs = -c.att_p[i] * e[i]
+            rs = lim if rs > lim else (-lim if rs < -lim else rs)
+            err = rs - w[i]
+            if landed:
+                integ[i] = 0.0
+            else:
+                v = integ[i] + c.rate_i[i] * err * self.dt
+                integ[i] = c.rate_i_lim if v > c.rate_i_lim else (-c.rate_i_lim if v < -c.rate_i_lim else v)
+            alpha[i] = c.rate_p[i] * err + integ[i]
+        J = self.J
+        jw = [J[i][0] * w[0] + J[i][1] * w[1] + J[i][2] * w[2] for i in range(3)]
+        ja = [J[i][0] * alpha[0] + J[i][1] * alpha[1] + J[i][2] * alpha[2] for i in range(3)]
+        return (ja[0] + w[1] * jw[2] - w[2] * jw[1], ja[1] + w[2] * jw[0] - w[0] * jw[2], ja[2] + w[0] * jw[1] - w[1] * jw[0])
+
+
+class Allocation:
+    """[collective force, tx, ty, tz] (FRD) -> six motor commands 0..1, through the motor law w = sqrt(f / kf)."""
+
+    def __init__(self, params, rotor_frd: np.ndarray) -> None:
+        dirs = np.array(params.rotor_dir, dtype=float)
+        A = np.vstack([np.ones(6), -rotor_frd[:, 1], rotor_frd[:, 0], dirs * params.moment_constant])
+        self.matrix = np.linalg.pinv(A)  # 6x4: [F, tx, ty, tz] -> rotor thrusts
+        self._rows = self.matrix.tolist()
+        self.p = params
+        self.f_max = params.max_rotor_thrust
+
+    def motor_commands(self, total_force: float, tx: float, ty: float, tz: float) -> list[float]:
+        """Rotor forces by the least-squares allocation, desaturated, then motor commands 0..1."""
+        f = [a0 * total_force + a1 * tx + a2 * ty + a3 * tz for a0, a1, a2, a3 in self._rows]
+        hi, lo, fmax = max(f), min(f), self.f_max
+        shift = 0.0
+        if hi > fmax:
+            shift = -min(hi - fmax, max(0.0, lo))  # give up collective before roll/pitch
+        elif lo < 0.0:
+            shift = min(-lo, fmax - hi)
+        kf, w0, wmax = self.p.motor_constant, self.p.idle_rot_velocity, self.p.max_rot_velocity
+        out = []
+        for fi in f:
+            fi += shift
+            fi = 0.0 if fi < 0.0 else (fmax if fi > fmax else fi)
+            u = (math.sqrt(fi / kf) - w0) / wmax
+            out.append(0.0 if u < 0.0 else (1.0 if u > 1.0 else u))
+        return out
