@@ -105,6 +105,15 @@ class DeckLawConfig(StrictModel):
     settle_per_s: float = Field(1.0, gt=0.0, le=20.0, description="Tracking, the descent slows to this x the "
                                 "height above the final height (m/s per m) and waits there for a commit.")
     settle_climb_m_s: float = Field(0.5, ge=0.0, le=5.0, description="... climbing back at most this fast, m/s.")
+    final_accel_m_s2: float = Field(2.0, gt=0.0, le=20.0, description="Committed, the descent rate asked grows "
+                                    "from the vehicle's at the commit by at most this: a step to 1 m/s cut the lift "
+                                    "to 35 % of hover, and with it the tilt's push against the wind (1.9 m/s wind, "
+                                    "tuning trial: blown 1.2 m/s across the deck before the skids met it), m/s^2.")
+    settle_below_m: float = Field(0.1, ge=0.0, le=5.0, description="The settle aims this far below the final "
+                                  "height, so that it crosses it in finite time (aimed at it, it crept ~4 s), m.")
+    commit_above_m: float = Field(0.25, ge=0.0, le=5.0, description="A commit may come this far above the final "
+                                  "height: on a calm deck (the commit's tests all pass) it is taken on the way down, "
+                                  "without the settle's wait; in gusts the tests hold it to the settle, m.")
     gate_radius_m: float = Field(0.15, ge=0.0, le=50.0, description="Descend at full rate within r = this + "
                                  "gate_radius_per_m x height (+ gate_sigmas x the position sigma), none beyond 2 r.")
     gate_radius_per_m: float = Field(0.25, ge=0.0, le=5.0, description="Gate radius growth per m of height.")

@@ -20,7 +20,13 @@ One that is late (older than the newest fused one, by up to `max_lag_s`) is fuse
 and the later ones are fused again after it (the filter keeps its posteriors of the last
 `max_lag_s`). Each is gated by its normalised innovation squared (NIS) against the chi-square
 99.9 % bound of its dimension; a track that rejects everything for `reinit_after_s` starts again
-from the newest measurement (it was the track that was wrong, not the world).
+from the newest measurement (it was the track that was wrong, not the world). A rover's GNSS hint
+wanders (correlated over ~30 s): it may move the position only while the track is less sure than
+the hint, and only frames clear a frame's rejection (fused as white noise, hundreds of hints had
+made a centimetre-sure track 3 m off that gated out every frame of the car in `city`). A restart
+on a frame must agree with a recent hint; hints rejected for `reinit_after_s` restart the track
+from the hint, and a still track the moving hints disowned was a decoy (a copy of the board's tag
+on the ground): frames within `_DECOY_RADIUS_M` of it are dropped for the rest of the flight.
 
 Every output is finite and bounded: states are clamped to physical limits and the covariance to
 `max_position_var` and friends; a non-finite result restarts the track.
@@ -44,6 +50,10 @@ _MAX_SUBSTEP_S = 0.05
 _MAX_PREDICT_S = 60.0
 _MAX_SUBSTEPS = 200
 _RESTART_GAP_S = 10.0
+_HINT_RECENT_S = 5.0  # a hint this recent vets a restart on a frame
+_AXIS = {"n": N, "e": E}
+_DECOY_RADIUS_M = 1.5  # frames this close to a known decoy are dropped
+_STILL_M_S, _MOVING_M_S = 0.5, 1.0  # a track this slow, against hints this fast: a decoy
 
 
 def _wrap(a: float) -> float:
@@ -114,6 +124,10 @@ class DeckEstimator:
     def reset(self) -> None:
         self._log: list[tuple[float, np.ndarray, np.ndarray, DeckMeasurement | None]] = []  # posteriors, in time
         self._rejected_since: float | None = None
+        self._frame_rejected = False  # a frame (not a hint) was rejected since the last accepted frame
+        self._hint: DeckMeasurement | None = None  # the newest hint
+        self._hint_rejected_since: float | None = None
+        self.decoys: list[tuple[float, float]] = []  # (n, e) of still things the hints disowned
         self.last_nis: float | None = None
         self.accepted = 0
         self.rejected = 0
@@ -145,13 +159,16 @@ class DeckEstimator:
         """Fuse m at its own time; False if it was rejected (gate, too late, nothing usable)."""
         if not isinstance(m, DeckMeasurement) or not _ok(m.t) or not _rows(m):
             return False
+        if m.source != "hint" and m.position_ned is not None and self._near_decoy(m.position_ned):
+            return False
+        if m.source == "hint" and (self._hint is None or m.t > self._hint.t):
+            self._hint = m
         if not self._log:
             self._start(m)
             return True
         newest = self._log[-1][0]
         if m.t - newest > _RESTART_GAP_S and m.position_ned is not None:  # not seen for long: a new acquisition
-            self.reset()
-            self._start(m)
+            self._restart(m)
             return self.initialised
         if m.t >= newest:
             ok = self._fuse_after(len(self._log) - 1, m)
@@ -163,15 +180,56 @@ class DeckEstimator:
         return ok
 
     def _count(self, ok: bool, m: DeckMeasurement) -> None:
+        hint = m.source == "hint"
+        if hint and self._hint_check(ok, m):
+            return
         if ok:
             self.accepted += 1
-            self._rejected_since = None
+            if not (hint and self._frame_rejected):
+                self._rejected_since, self._frame_rejected = None, False
             return
         self.rejected += 1
         self._rejected_since = m.t if self._rejected_since is None else self._rejected_since
-        if m.position_ned is not None and m.t - self._rejected_since >= self.cfg.reinit_after_s:
-            self.reset()  # the track, not the world, was wrong: start again here
-            self._start(m)
+        self._frame_rejected = self._frame_rejected or not hint
+        if (m.position_ned is not None and m.t - self._rejected_since >= self.cfg.reinit_after_s
+                and self._agrees_with_hint(m)):
+            self._restart(m)  # the track, not the world, was wrong: start again here
+
+    def _hint_check(self, ok: bool, m: DeckMeasurement) -> bool:
+        """Hints rejected for `reinit_after_s`, whatever the frames say: restart from this hint; True if it did."""
+        if ok:
+            self._hint_rejected_since = None
+            return False
+        since = self._hint_rejected_since = m.t if self._hint_rejected_since is None else self._hint_rejected_since
+        if m.position_ned is None or m.t - since < self.cfg.reinit_after_s:
+            return False
+        self.rejected += 1
+        x, v = self._log[-1][1] if self._log else None, m.velocity_ne
+        if x is not None and abs(x[V]) < _STILL_M_S and v is not None and math.hypot(*v) > _MOVING_M_S:
+            self.decoys.append((float(x[N]), float(x[E])))
+        self._restart(m)
+        return True
+
+    def _restart(self, m: DeckMeasurement) -> None:
+        """A new track from m; the newest hint and the known decoys are kept."""
+        hint, decoys = self._hint, self.decoys
+        self.reset()
+        self._hint, self.decoys = hint, decoys
+        self._start(m)
+
+    def _near_decoy(self, p) -> bool:
+        return any(math.hypot(p[0] - n, p[1] - e) < _DECOY_RADIUS_M for n, e in self.decoys)
+
+    def _agrees_with_hint(self, m: DeckMeasurement) -> bool:
+        """No hint within _HINT_RECENT_S of m, or m's position within the hint's gate (on the hint's sigma)."""
+        h = self._hint
+        if h is None or m.source == "hint" or abs(m.t - h.t) > _HINT_RECENT_S or h.position_ned is None:
+            return True
+        dt = m.t - h.t
+        v = h.velocity_ne if h.velocity_ne is not None and all(_ok(u) for u in h.velocity_ne) else (0.0, 0.0)
+        dn, de = m.position_ned[0] - (h.position_ned[0] + v[0] * dt), m.position_ned[1] - (h.position_ned[1] + v[1] * dt)
+        var = h.position_sigma_m[0] ** 2 + m.position_sigma_m[0] ** 2
+        return _ok(dn) and _ok(de) and (dn * dn + de * de) / var <= CHI2_999[1]
 
     def _start(self, m: DeckMeasurement) -> None:
         c = self.cfg
@@ -252,6 +310,10 @@ class DeckEstimator:
 
     def _correct(self, x: np.ndarray, P: np.ndarray, m: DeckMeasurement, gate: bool):
         rows = _rows(m)
+        if m.source == "hint":  # its error wanders: it may not make the track surer of the position than it is itself
+            rows = [r for r in rows if not (r[1] in _AXIS and P[_AXIS[r[1]], _AXIS[r[1]]] < r[2] ** 2)]
+            if not rows:
+                return x, P
         z = np.array([r[0] for r in rows])
         pred = np.array([_h(x, r[1]) for r in rows])
         H = np.array([_jac(x, r[1]) for r in rows])

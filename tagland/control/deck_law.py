@@ -14,7 +14,8 @@ atan(a_r / g) in the heading frame. The yaw follows the deck's heading (skids al
 
 Descent, on a fresh estimate only, at the full rate while the offset plus `gate_sigmas` position
 sigmas lies within r = gate_radius + gate_radius_per_m x h, none beyond 2 r. Verdicts:
-- commit (final) at the final height (the descent slows into it and waits there) once the deck
+- commit (final) near the final height (on the way down when calm; else the descent slows into it and waits
+  there) once the deck
   centre lies inside the deck with `commit_margin_m` and within `commit_radius_m`, now and at the
   touchdown predicted from the relative velocity; the vehicle moves slowly relative to the deck,
   leans little beyond what keeping pace needs, no gust blows beyond the steady wind, and the tilt
@@ -75,6 +76,7 @@ class DeckLaw:
         self._integral = (0.0, 0.0)  # m s, along and across the deck's heading
         self._int_t: float | None = None
         self._chasing = False  # searching along the deck's prediction
+        self._commit: tuple[float, float] | None = None  # (t, downward speed) at the commit
 
     # ---- inputs ----------------------------------------------------------------------------
 
@@ -148,7 +150,7 @@ class DeckLaw:
                                   f"touches down with {self.tilt_limit_deg:.0f} deg")
             elif (why := self._go_around_reason(g, t)) is not None:
                 out["go_around"] = why
-            elif low and (why := self._commit_reason(g, veh)) is not None:
+            elif g["h"] < desc.final_height_m + d.commit_above_m and (why := self._commit_reason(g, veh)) is not None:
                 out["final_trigger"] = why
         elif state is State.FINAL and g["h"] > d.go_around_final_min_m:
             out["go_around"] = self._go_around_reason(g, t) or self._final_off_reason(g)
@@ -215,6 +217,9 @@ class DeckLaw:
         return None
 
     def entered(self, state, before, veh, t: float) -> None:
+        if state is State.FINAL:
+            vz = veh.vz if veh.vz is not None and math.isfinite(veh.vz) else 0.0
+            self._commit = (t, min(max(vz, 0.0), self.config.deck.fast_rate_m_s))
         if state is State.TRACK and before is State.SEARCH:
             self._integral, self._int_t = (0.0, 0.0), None  # a new acquisition
         if state is State.SEARCH:
@@ -292,7 +297,7 @@ class DeckLaw:
             return 0.0  # the deck asks for more tilt than a touchdown allows: stay up
         # slow down into the final height and wait there for a commit: stopping 1 m/s at once overshot 0.4 m,
         # to 0.6 m above the deck; sunk below it (a downdraught), climb back
-        return min(rate, max(d.settle_per_s * (g["h"] - desc.final_height_m), -d.settle_climb_m_s))
+        return min(rate, max(d.settle_per_s * (g["h"] - desc.final_height_m + d.settle_below_m), -d.settle_climb_m_s))
 
     def track(self, t: float, veh) -> Steer:
         g = self._g
@@ -312,7 +317,15 @@ class DeckLaw:
         lim = min(self.config.grid.max_tilt_deg, self.tilt_limit_deg, g["need"] + d.final_correction_tilt_deg)
         yaw = self._yaw(g)
         pitch, roll = self._pursue(g, veh, lim, yaw)
-        return Steer(pitch, roll, self.config.deck.fast_rate_m_s, yaw)
+        return Steer(pitch, roll, self._final_rate(t), yaw)
+
+    def _final_rate(self, t: float) -> float:
+        """The downward speed asked in the final approach: ramped up from the commit's at `final_accel_m_s2`."""
+        d = self.config.deck
+        if self._commit is None:
+            return d.fast_rate_m_s
+        t0, v0 = self._commit
+        return min(d.fast_rate_m_s, v0 + d.final_accel_m_s2 * max(t - t0, 0.0))
 
     def go_around(self, t: float, veh) -> Steer:
         g = self._g
@@ -337,11 +350,12 @@ class DeckLaw:
             return None
         c = self.config
         g = self._g
+        moving = (0.0, 0.0)  # the target's velocity: a deck predicted or reported on the move is met, not trailed
         if g is not None and g["age"] <= c.deck.coast_s + c.mission.lost_grace_s + c.deck.chase_s:
-            target = g["est"].position_ned[:2]  # where the deck should be now: chase it there first
+            target, moving = g["est"].position_ned[:2], g["est"].velocity_ne  # where the deck should be: chase it first
             self._chasing = True
         elif g is not None and self.tracker.hint_age(t) <= c.deck.hint_fresh_s:
-            target = g["est"].position_ned[:2]  # the rover reports where it is: fly there
+            target, moving = g["est"].position_ned[:2], g["est"].velocity_ne  # the rover reports where it is
         elif c.deck.search_pattern:
             if self._chasing:  # the chase found nothing: the square starts where the deck should have been
                 self.search_pattern.restart(None)
@@ -351,7 +365,7 @@ class DeckLaw:
             return None
         if target is None:
             return None
-        return steer_to(target, pose, veh, self.drag, c, c.mission.takeoff_altitude_m)
+        return steer_to(target, pose, veh, self.drag, c, c.mission.takeoff_altitude_m, moving)
 
     def home(self, t: float, veh):
         pose = self.tracker.vehicle_now(t)

@@ -5,7 +5,9 @@ east, south, west of lengths s, s, 2s, 2s, 3s, ... with s = `search_overlap` x t
 camera's footprint at the search altitude (2 h tan(half field of view), from the focal length and the
 image size), so that neighbouring legs' footprints overlap; past `search_radius_m` it starts again.
 `steer_to` flies to a point at the search altitude: the velocity towards it (bounded by
-`search_speed_m_s`) fed forward through the drag fit, the velocity error fed back.
+`search_speed_m_s`), plus the point's own velocity when it moves (a rover reporting its GNSS fix: flying
+to where it is, not with it, never caught a 5 m/s car), fed forward through the drag fit, the velocity
+error fed back; the tilt limit bounds the whole.
 """
 
 from __future__ import annotations
@@ -68,11 +70,16 @@ class SearchPattern:
             n += 1
 
 
-def steer_to(target_ne, pose, veh, drag, cfg: PilotConfig, altitude_m: float) -> Steer:
-    """Fly to a point (world NE) at the search altitude, holding the vehicle's yaw (the frame of the tilt)."""
+def steer_to(target_ne, pose, veh, drag, cfg: PilotConfig, altitude_m: float,
+             target_velocity_ne=(0.0, 0.0)) -> Steer:
+    """Fly to a point (world NE) moving at `target_velocity_ne`, at the search altitude, holding the vehicle's yaw
+    (the frame of the tilt)."""
     d = cfg.deck
     to = np.asarray(target_ne, dtype=float)[:2] - pose.position_ned[:2]
     vn_des, ve_des = _clamp_norm(_K_POS * to[0], _K_POS * to[1], d.search_speed_m_s)
+    tv = np.asarray(target_velocity_ne, dtype=float)[:2]
+    if np.all(np.isfinite(tv)):
+        vn_des, ve_des = vn_des + float(tv[0]), ve_des + float(tv[1])
     vn, ve = pose.velocity_ned[0], pose.velocity_ned[1]
     a_n = drag.k * vn_des + drag.b[0] + _K_VEL * (vn_des - vn)
     a_e = drag.k * ve_des + drag.b[1] + _K_VEL * (ve_des - ve)

@@ -14,6 +14,9 @@ auto-disarm after COM_DISARM_LAND) then disarms. This guard covers the cases whe
   in the reason;
 - not landed on a slow deck `land_after_s` after contact: hand over to PX4 LAND, whose detector runs
   with climb-rate control; still not landed `force_after_land_s` later: force-disarm, with evidence.
+  Only a deck slower than `land_max_speed` is handed to LAND: LAND holds the vehicle's position over
+  the ground, so on a deck still moving (1.3-1.5 m/s, a car in `city`) it dragged the vehicle against
+  the deck's motion until the body hit it; a deck that moves gets the force-disarm instead.
 
 Pure and synchronous: `update(t, pilot_state, vehicle)` -> an action or None; no I/O.
 """
@@ -37,6 +40,7 @@ class GuardLimits:
     max_tilt_deg: float = 15.0
     disarm_margin_s: float = 2.0
     land_after_s: float = 3.0  # > LNDMC_TRIG_TIME: PX4 had its chance in OFFBOARD
+    land_max_speed: float = 0.5  # m/s: a deck moving faster than this is not handed to LAND (it holds position)
     force_after_land_s: float = 6.0
 
     @classmethod
@@ -89,6 +93,10 @@ class TouchdownGuard:
         if self._min_speed > lim.xy_vel_max and held >= lim.contact_s:
             return self._act(t, "force_disarm", f"{evidence}: above LNDMC_XY_VEL_MAX {lim.xy_vel_max:g} m/s PX4 "
                                                 "never detects landing; force-disarmed")
+        if self.land_since is None and held >= lim.land_after_s and self._min_speed > lim.land_max_speed:
+            return self._act(t, "force_disarm", f"{evidence}, PX4 not landed after {held:.1f} s on a deck moving "
+                                                f"faster than {lim.land_max_speed:g} m/s (LAND would hold position "
+                                                "against it): force-disarmed")
         if self.land_since is None and held >= lim.land_after_s:
             self.land_since = t
             return self._act(t, "land", f"{evidence}, PX4 not landed after {held:.1f} s: hand over to LAND")

@@ -57,11 +57,20 @@ def test_no_contact_no_disarm():
 
 def test_slow_deck_without_px4_landing_hands_over_to_land_then_force_disarms():
     g = TouchdownGuard(GuardLimits(land_after_s=3.0, force_after_land_s=6.0))
-    acts = _run(g, 10.0, speed=1.0)  # contact from the first step, t = 0.1
+    acts = _run(g, 10.0, speed=0.3)  # contact from the first step, t = 0.1
     land = next(t for t, a in acts if a == "land")
     force = next(t for t, a in acts if a == "force_disarm")
     assert 3.0 <= land <= 3.2 and 8.9 <= force - land + 3.0 <= 9.2
     assert all(a == "land" for t, a in acts if land <= t < force)
+
+
+def test_a_moving_deck_below_lndmc_xy_vel_max_is_force_disarmed_not_handed_to_land():
+    g = TouchdownGuard(GuardLimits(land_after_s=3.0, land_max_speed=0.5))
+    acts = _run(g, 5.0, speed=1.3)  # a car at 1.3 m/s: PX4 LAND would hold the vehicle's position against it
+    first = next(t for t, a in acts if a)
+    assert dict(acts)[first] == "force_disarm" and 3.0 <= first <= 3.2
+    assert "land" not in {a for _, a in acts}
+    assert "moving faster than 0.5 m/s" in g.actions[-1][1].reason
 
 
 def test_a_speed_dip_in_the_window_is_not_a_fast_deck():
@@ -107,7 +116,7 @@ def test_the_flight_core_runs_the_guard_for_every_path():
 
 
 def test_the_flight_core_hands_a_slow_deck_to_land():
-    core, out = _core_run(4.0, speed=1.0)
+    core, out = _core_run(4.0, speed=0.3)
     kinds = [kind for t, kind, _ in out if t >= 3.2]
     assert kinds and all(k == "LandSetpoint" for k in kinds)  # the setpoint applied is LAND
 

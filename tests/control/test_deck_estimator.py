@@ -183,6 +183,55 @@ def test_hint_alone_gives_position_and_velocity():
     assert math.dist(e.velocity_ne, (3.0, 0.0)) < 0.2
 
 
+def test_a_wandering_hint_does_not_keep_the_camera_out_nor_let_a_decoy_in():
+    """A rover's GNSS 3 m off (its error wanders, correlated over ~30 s): fused as white noise, hundreds of hints
+    made a confident track there, and frames of the deck failed its gate while the hints passed. The hints may not
+    make the track surer than one hint, so the frames are taken, and the hints do not drag the track back; a copy of
+    the board's tag 25 m away, seen for seconds, disagrees with the hint and never restarts the track."""
+    rng = np.random.default_rng(8)
+    est = DeckEstimator(CFG)
+
+    def hint(t):
+        p, v, psi, _ = circle(t)
+        return DeckMeasurement(t=t, position_ned=(p[0] + 3.0, p[1], math.nan), position_sigma_m=(3.0, 3.0, 1.0),
+                               velocity_ne=(v * math.cos(psi), v * math.sin(psi)), velocity_sigma_m_s=0.5,
+                               source="hint")
+
+    for k in range(150):  # 30 s of hints at 5 Hz
+        est.update(hint(0.2 * k))
+    assert est.predict(29.8).position_sigma_m > 2.0  # no surer than one hint
+    for k in range(300, 340):  # 3 s of a decoy at 10 Hz, with the hints still coming at 5 Hz
+        t = 0.1 * k
+        est.update(meas(t, (25.0, 0.0, -0.3), 0.0, rng))
+        if k % 2 == 0:
+            est.update(hint(t + 0.05))
+    p, _, _, _ = circle(33.95)
+    assert math.dist(est.predict(33.95).position_ned[:2], (p[0] + 3.0, p[1])) < 2.0  # still on the hints
+    for k in range(340, 370):  # 3 s of frames of the deck
+        t = 0.1 * k
+        p, _, yaw, _ = circle(t)
+        assert est.update(meas(t, p, yaw, rng)) or k < 345
+        if k % 2 == 0:
+            est.update(hint(t + 0.05))
+    p, _, _, _ = circle(36.95)
+    assert math.dist(est.predict(36.95).position_ned[:2], p[:2]) < 0.3
+
+
+def test_a_still_decoy_seen_first_is_dropped_for_the_hints_that_drive_away():
+    """A copy of the board's tag on the ground 3 m from where the car's GNSS says it is, seen first: frames of it
+    make a still track while the hints say the car drives off at 3 m/s. The rejected hints restart the track."""
+    rng = np.random.default_rng(9)
+    est = DeckEstimator(CFG)
+    for k in range(60):  # 6 s: frames of the decoy at 10 Hz, hints of the car at 5 Hz
+        t = 0.1 * k
+        est.update(meas(t, (3.0, 0.0, -0.3), 0.0, rng))
+        if k % 2 == 0:
+            est.update(DeckMeasurement(t=t, position_ned=(3.0 * t, 0.0, math.nan), position_sigma_m=(3.0, 3.0, 1.0),
+                                       velocity_ne=(3.0, 0.0), velocity_sigma_m_s=0.5, source="hint"))
+    e = est.predict(5.9)
+    assert math.dist(e.velocity_ne, (3.0, 0.0)) < 1.0 and e.position_ned[0] > 10.0
+
+
 finite = st.floats(allow_nan=True, allow_infinity=True, width=64)
 
 
