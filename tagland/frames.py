@@ -106,3 +106,23 @@ def quaternion_xyzw(R: np.ndarray) -> tuple[float, float, float, float]:
         q = ((r02 + r20) / s, (r12 + r21) / s, 0.25 * s, (r10 - r01) / s)
     k = (1.0 if q[3] >= 0 else -1.0) / math.sqrt(q[0] ** 2 + q[1] ** 2 + q[2] ** 2 + q[3] ** 2)
     return (q[0] * k, q[1] * k, q[2] * k, q[3] * k)
+
+
+def euler_to_quaternion_wxyz(roll: float, pitch: float, yaw: float) -> tuple[float, float, float, float]:
+    """ZYX Euler angles -> unit quaternion (w, x, y, z) of body FRD in world NED, MAVLink's order;
+    plain floats (the served vehicle's ATTITUDE_TARGET)."""
+    cr, sr = math.cos(roll / 2), math.sin(roll / 2)
+    cp, sp = math.cos(pitch / 2), math.sin(pitch / 2)
+    cy, sy = math.cos(yaw / 2), math.sin(yaw / 2)
+    return (cr * cp * cy + sr * sp * sy, sr * cp * cy - cr * sp * sy,
+            cr * sp * cy + sr * cp * sy, cr * cp * sy - sr * sp * cy)
+
+
+def quaternion_wxyz_to_euler(w: float, x: float, y: float, z: float) -> tuple[float, float, float]:
+    """Quaternion (w, x, y, z) of body FRD in world NED, any non-zero norm -> ZYX Euler angles
+    (roll, pitch, yaw), radians (a SET_ATTITUDE_TARGET's q)."""
+    norm = math.sqrt(w * w + x * x + y * y + z * z)
+    w, x, y, z = w / norm, x / norm, y / norm, z / norm
+    return (math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y)),
+            math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x)))),
+            math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))

@@ -12,9 +12,11 @@ from tagland.frames import (
     LEVEL_FROM_CAMERA,
     R_to_euler,
     euler_to_R,
+    euler_to_quaternion_wxyz,
     heading_to_ned,
     nadir_camera_rotation,
     ned_to_heading,
+    quaternion_wxyz_to_euler,
     quaternion_xyzw,
     yaw_matrix,
 )
@@ -69,3 +71,13 @@ def test_quaternion_round_trip(roll, pitch, yaw):
         assert math.isclose(sum(v * v for v in q), 1.0, abs_tol=1e-12) and q[3] >= 0
         assert np.allclose(_R_of_quaternion(*q), R, atol=1e-9)
     assert quaternion_xyzw(yaw_matrix(0.5))[2] > 0  # yaw right (about world down) is +z
+
+
+@given(angle, st.floats(-1.5, 1.5), angle, st.floats(0.5, 2.0))
+def test_mavlink_quaternion_is_the_same_rotation_and_round_trips(roll, pitch, yaw, scale):
+    """MAVLink's (w, x, y, z): the rotation of euler_to_R; back to the angles at any norm."""
+    w, x, y, z = euler_to_quaternion_wxyz(roll, pitch, yaw)
+    assert np.allclose(_R_of_quaternion(x, y, z, w), euler_to_R(roll, pitch, yaw), atol=1e-9)
+    back = quaternion_wxyz_to_euler(w * scale, x * scale, y * scale, z * scale)
+    assert np.allclose(euler_to_R(*back), euler_to_R(roll, pitch, yaw), atol=1e-9)
+    assert euler_to_quaternion_wxyz(0.3, 0.0, 0.0)[1] > 0  # roll right is +x (about body forward)

@@ -29,6 +29,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from tagland.flight.failsafe import offboard_loss_action
+from tagland.frames import euler_to_quaternion_wxyz, quaternion_wxyz_to_euler
 from tagland.sim.mavlink import ftp
 from tagland.sim.mavlink.commands import MODE_COMMANDS, RESULT_DENIED, run_command
 from tagland.sim.mavlink.decode import Accepted, Rejected
@@ -148,9 +149,7 @@ class MavlinkServer:
         sp = getattr(ap, "attitude_setpoint", None)
         if thrust is None or sp is None:
             return
-        r, p, y = sp
-        cr, sr, cp, sp_, cy, sy = math.cos(r / 2), math.sin(r / 2), math.cos(p / 2), math.sin(p / 2), math.cos(y / 2), math.sin(y / 2)
-        q = [cr * cp * cy + sr * sp_ * sy, sr * cp * cy - cr * sp_ * sy, cr * sp_ * cy + sr * cp * sy, cr * cp * sy - sr * sp_ * cy]
+        q = list(euler_to_quaternion_wxyz(*sp))
         link.mav.attitude_target_send(int(t * 1000) & 0xFFFFFFFF, 0x07, q, 0.0, 0.0, 0.0, float(thrust))
 
     def landing_target_fresh(self, age_s: float) -> bool:
@@ -271,12 +270,7 @@ class MavlinkServer:
         """SET_ATTITUDE_TARGET (quaternion w, x, y, z of body FRD in world NED, thrust 0..1)."""
         if msg.type_mask & 0x80:  # ATTITUDE_TARGET_TYPEMASK_ATTITUDE_IGNORE: rates only, unsupported
             return
-        w, x, y, z = msg.q
-        norm = math.sqrt(w * w + x * x + y * y + z * z)  # finite and ~1: checked at the boundary
-        w, x, y, z = w / norm, x / norm, y / norm, z / norm
-        roll = math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
-        pitch = math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x))))
-        yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+        roll, pitch, yaw = quaternion_wxyz_to_euler(*msg.q)  # finite and ~unit: checked at the boundary
         thrust = max(0.0, min(1.0, float(msg.thrust)))
         self.autopilot.set_attitude_target(roll, pitch, yaw, thrust, t)
         self.last_target_t = t
