@@ -21,6 +21,12 @@ from tagland.errors import UserError
 
 # What a run leaves in its directory -> whose run it is (for the refusal message).
 RUN_FILES = {"batch.json": "a tagland batch", "trials.csv": "a tagland batch", "summary.json": "a tagland sim or fly run"}
+# A batch's flock file, created before its batch.json: a batch stopped between the two (a signal
+# 0.6 s in, found by the fuzz suite) left only this, and its rerun was refused. A resuming command
+# (the batch) ignores it; another batch still holding it is caught by the flock itself
+# (experiments/store.py). Other commands still see it: their outputs are renamed into place,
+# which needs an empty directory.
+BOOKKEEPING = frozenset({".lock"})
 
 
 def check_out_dir(out_dir: str | Path, resume: str | None = None) -> Path:
@@ -38,7 +44,7 @@ def check_out_dir(out_dir: str | Path, resume: str | None = None) -> Path:
         raise UserError(f"--out {out_dir}: exists and is not a directory")
     if out_dir.is_dir():
         try:
-            names = {p.name for p in out_dir.iterdir()}
+            names = {p.name for p in out_dir.iterdir()} - (BOOKKEEPING if resume else frozenset())
         except OSError as exc:
             raise UserError(f"--out {out_dir}: cannot read it ({_why(exc)})") from None
         if names and not (resume and resume in names):

@@ -133,6 +133,23 @@ def test_rerun_resumes_and_more_trials_extend(tmp_path, fake, capsys):
     assert "holds a different batch" in _one_error_line(capsys)
 
 
+def test_a_batch_stopped_before_its_batch_json_does_not_block_its_rerun(tmp_path, fake, capsys):
+    """The batch takes its flock (OUT/.lock) before it writes batch.json: a signal between the two
+    (0.6 s in, on a busy machine) left only the lock, and the rerun was refused."""
+    out = tmp_path / "x"
+    out.mkdir()
+    (out / ".lock").write_text("")
+    assert main(["batch", "--out", str(out), "--trials", "3", "--no-progress"]) == 0
+    assert len(_ids(out)) == 3
+    stray = tmp_path / "y"
+    stray.mkdir()
+    (stray / ".lock").write_text("")
+    (stray / "notes.txt").write_text("mine")
+    capsys.readouterr()
+    assert main(["batch", "--out", str(stray), "--trials", "3", "--no-progress"]) == 2
+    assert "exists and is not an empty directory" in _one_error_line(capsys)
+
+
 def _wait_group_gone(pgid, timeout):
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:

@@ -75,6 +75,15 @@ def test_out_non_empty_dir_is_an_error(tmp_path, cli_error):
     assert sorted(p.name for p in d.iterdir()) == ["keep.txt"]
 
 
+def test_out_holding_only_a_batch_lock_is_not_empty_for_sim(tmp_path, cli_error):
+    """Only a batch resumes past its own .lock (output_dir.BOOKKEEPING): sim renames its outputs
+    into place, which needs an empty directory."""
+    d = tmp_path / "run"
+    d.mkdir()
+    (d / ".lock").write_text("")
+    cli_error(["sim", "--no-video", "--out", str(d)], "--out", "not an empty directory")
+
+
 def test_gcs_without_mavlink(tmp_path, cli_error):
     cli_error(["sim", "--gcs", "udp://127.0.0.1:14550", "--out", str(tmp_path / "o")], "--mavlink")
 
