@@ -26,7 +26,7 @@ the hint, and only frames clear a frame's rejection (fused as white noise, hundr
 made a centimetre-sure track 3 m off that gated out every frame of the car in `city`). A restart
 on a frame must agree with a recent hint; hints rejected for `reinit_after_s` restart the track
 from the hint, and a still track the moving hints disowned was a decoy (a copy of the board's tag
-on the ground): frames within `_DECOY_RADIUS_M` of it are dropped for the rest of the flight.
+on the ground): frames near it are dropped for the rest of the flight (tagland.control.deck_hint).
 
 Every output is finite and bounded: states are clamped to physical limits and the covariance to
 `max_position_var` and friends; a non-finite result restarts the track.
@@ -40,6 +40,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from tagland.config.pilot import EstimatorConfig
+from tagland.control.deck_hint import HintVetting
 
 N, E, D, V, PSI, W, A, VD = range(8)
 _DIM = 8
@@ -50,10 +51,7 @@ _MAX_SUBSTEP_S = 0.05
 _MAX_PREDICT_S = 60.0
 _MAX_SUBSTEPS = 200
 _RESTART_GAP_S = 10.0
-_HINT_RECENT_S = 5.0  # a hint this recent vets a restart on a frame
 _AXIS = {"n": N, "e": E}
-_DECOY_RADIUS_M = 1.5  # frames this close to a known decoy are dropped
-_STILL_M_S, _MOVING_M_S = 0.5, 1.0  # a track this slow, against hints this fast: a decoy
 
 
 def _wrap(a: float) -> float:
@@ -119,15 +117,17 @@ class DeckEstimator:
         c = cfg
         self._q = np.diag([c.q_position, c.q_position, c.q_position, c.q_speed, c.q_heading, c.q_turn, c.q_accel,
                            c.q_heave])
+        self.vetting = HintVetting(cfg.reinit_after_s)
         self.reset()
 
     def reset(self) -> None:
+        self._clear_track()
+        self.vetting.reset()
+
+    def _clear_track(self) -> None:
         self._log: list[tuple[float, np.ndarray, np.ndarray, DeckMeasurement | None]] = []  # posteriors, in time
         self._rejected_since: float | None = None
         self._frame_rejected = False  # a frame (not a hint) was rejected since the last accepted frame
-        self._hint: DeckMeasurement | None = None  # the newest hint
-        self._hint_rejected_since: float | None = None
-        self.decoys: list[tuple[float, float]] = []  # (n, e) of still things the hints disowned
         self.last_nis: float | None = None
         self.accepted = 0
         self.rejected = 0
@@ -159,10 +159,9 @@ class DeckEstimator:
         """Fuse m at its own time; False if it was rejected (gate, too late, nothing usable)."""
         if not isinstance(m, DeckMeasurement) or not _ok(m.t) or not _rows(m):
             return False
-        if m.source != "hint" and m.position_ned is not None and self._near_decoy(m.position_ned):
+        if m.source != "hint" and m.position_ned is not None and self.vetting.near_decoy(m.position_ned):
             return False
-        if m.source == "hint" and (self._hint is None or m.t > self._hint.t):
-            self._hint = m
+        self.vetting.note(m)
         if not self._log:
             self._start(m)
             return True
@@ -181,8 +180,12 @@ class DeckEstimator:
 
     def _count(self, ok: bool, m: DeckMeasurement) -> None:
         hint = m.source == "hint"
-        if hint and self._hint_check(ok, m):
-            return
+        if hint:
+            x = self._log[-1][1] if self._log else None
+            if self.vetting.hints_disown(ok, m, None if x is None else (x[N], x[E], x[V])):
+                self.rejected += 1
+                self._restart(m)
+                return
         if ok:
             self.accepted += 1
             if not (hint and self._frame_rejected):
@@ -192,44 +195,14 @@ class DeckEstimator:
         self._rejected_since = m.t if self._rejected_since is None else self._rejected_since
         self._frame_rejected = self._frame_rejected or not hint
         if (m.position_ned is not None and m.t - self._rejected_since >= self.cfg.reinit_after_s
-                and self._agrees_with_hint(m)):
+                and self.vetting.agrees(m)):
             self._restart(m)  # the track, not the world, was wrong: start again here
-
-    def _hint_check(self, ok: bool, m: DeckMeasurement) -> bool:
-        """Hints rejected for `reinit_after_s`, whatever the frames say: restart from this hint; True if it did."""
-        if ok:
-            self._hint_rejected_since = None
-            return False
-        since = self._hint_rejected_since = m.t if self._hint_rejected_since is None else self._hint_rejected_since
-        if m.position_ned is None or m.t - since < self.cfg.reinit_after_s:
-            return False
-        self.rejected += 1
-        x, v = self._log[-1][1] if self._log else None, m.velocity_ne
-        if x is not None and abs(x[V]) < _STILL_M_S and v is not None and math.hypot(*v) > _MOVING_M_S:
-            self.decoys.append((float(x[N]), float(x[E])))
-        self._restart(m)
-        return True
 
     def _restart(self, m: DeckMeasurement) -> None:
         """A new track from m; the newest hint and the known decoys are kept."""
-        hint, decoys = self._hint, self.decoys
-        self.reset()
-        self._hint, self.decoys = hint, decoys
+        self._clear_track()
+        self.vetting.restarted()
         self._start(m)
-
-    def _near_decoy(self, p) -> bool:
-        return any(math.hypot(p[0] - n, p[1] - e) < _DECOY_RADIUS_M for n, e in self.decoys)
-
-    def _agrees_with_hint(self, m: DeckMeasurement) -> bool:
-        """No hint within _HINT_RECENT_S of m, or m's position within the hint's gate (on the hint's sigma)."""
-        h = self._hint
-        if h is None or m.source == "hint" or abs(m.t - h.t) > _HINT_RECENT_S or h.position_ned is None:
-            return True
-        dt = m.t - h.t
-        v = h.velocity_ne if h.velocity_ne is not None and all(_ok(u) for u in h.velocity_ne) else (0.0, 0.0)
-        dn, de = m.position_ned[0] - (h.position_ned[0] + v[0] * dt), m.position_ned[1] - (h.position_ned[1] + v[1] * dt)
-        var = h.position_sigma_m[0] ** 2 + m.position_sigma_m[0] ** 2
-        return _ok(dn) and _ok(de) and (dn * dn + de * de) / var <= CHI2_999[1]
 
     def _start(self, m: DeckMeasurement) -> None:
         c = self.cfg

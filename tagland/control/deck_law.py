@@ -40,6 +40,7 @@ import numpy as np
 
 from tagland.config.pilot import PilotConfig
 from tagland.control.airframe import touchdown_tilt_limit_deg
+from tagland.control.deck_commit import commit_reason, final_off_reason
 from tagland.control.deck_tracker import DeckTracker
 from tagland.control.disturbance import DisturbanceObserver
 from tagland.control.laws import LawStatus, Steer, Verdicts
@@ -173,48 +174,11 @@ class DeckLaw:
             return f"no safe touchdown predicted for {d.commit_wait_s:g} s"
         return None
 
-    def _touchdown_point(self, g: dict) -> tuple[float, float]:
-        """(along, across) the deck's heading, m: the deck centre relative to the vehicle at the predicted touchdown."""
-        t_td = min(g["h"] / max(self.config.deck.fast_rate_m_s, 0.1), self.config.deck.touchdown_horizon_s)
-        pn, pe = g["e"][0] + g["v_rel"][0] * t_td, g["e"][1] + g["v_rel"][1] * t_td
-        return ned_to_heading(pn, pe, g["est"].heading_rad)
-
     def _commit_reason(self, g: dict, veh) -> str | None:
-        d = self.config.deck
-        if g["age"] > d.fresh_s or g["need"] > self.tilt_limit_deg:
-            return None
-        tilt = _tilt_deg(veh)
-        if tilt - g["need"] > d.commit_max_tilt_deg:
-            return None  # a gust (or a correction) leans it beyond what keeping pace needs: wait for a lull
-        if self._gust() > d.commit_max_gust_m_s2:
-            return None  # a gust is blowing: it may drop or turn in the final second
-        if math.hypot(*g["v_rel"]) > d.commit_max_rel_speed_m_s:
-            return None  # sliding over the deck: a skid meeting it would trip the vehicle
-        k = 2.0 * g["sigma"]
-        # over the deck now and at the predicted touchdown: closing on the centre, the damping brakes the closing
-        # (a commit 0.41 m off, predicted to close to 0.11 m, touched down 0.43 m off)
-        for along, across in (ned_to_heading(g["e"][0], g["e"][1], g["est"].heading_rad), self._touchdown_point(g)):
-            if abs(across) + k > d.deck_half_width_m - d.commit_margin_m:
-                return None
-            if abs(along) + k > d.deck_half_length_m - d.commit_margin_m:
-                return None
-            if math.hypot(along, across) + k > d.commit_radius_m:
-                return None
-        return (f"height {g['h']:.2f} m, touchdown predicted {math.hypot(along, across):.2f} m from the deck "
-                f"centre, tilt {tilt:.0f} deg, {g['need']:.0f} deg to keep pace")
+        return commit_reason(g, veh, self.config.deck, self.tilt_limit_deg, self._gust())
 
     def _final_off_reason(self, g: dict) -> str | None:
-        """Committed, but the predicted touchdown drifted off: climb away while there is height to."""
-        along, across = self._touchdown_point(g)
-        off = math.hypot(along, across)
-        if g["age"] > self.config.deck.coast_s:
-            return None
-        if off > self.config.deck.final_abort_offset_m:
-            return f"the touchdown drifted {off:.2f} m from the deck centre in the final approach"
-        rel = math.hypot(*g["v_rel"])
-        if rel > self.config.deck.final_abort_rel_speed_m_s:  # a gust: the skids would meet a deck sliding under them
-            return f"the deck slides {rel:.2f} m/s under the vehicle in the final approach"
-        return None
+        return final_off_reason(g, self.config.deck)
 
     def entered(self, state, before, veh, t: float) -> None:
         if state is State.FINAL:
@@ -390,11 +354,6 @@ class DeckLaw:
 
 def _down(dz: float) -> np.ndarray:
     return np.array([0.0, 0.0, dz])
-
-
-def _tilt_deg(veh) -> float:
-    """The vehicle's tilt from level, deg (roll and pitch in rad)."""
-    return math.degrees(math.acos(min(max(math.cos(veh.roll) * math.cos(veh.pitch), -1.0), 1.0)))
 
 
 def _schedule(c, h: float) -> float:

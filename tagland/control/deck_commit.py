@@ -1,0 +1,65 @@
+"""The deck law's commit tests (tagland.control.deck_law): when the final approach may begin, and when it must end.
+
+    commit_reason(g, veh, d, tilt_limit_deg, gust_m_s2) -> why a commit is safe now, or None
+    final_off_reason(g, d)                              -> why a committed approach must go around, or None
+
+`g` is the deck law's geometry of this step (DeckLaw._geometry: the deck relative to the vehicle in
+world NED, its estimate, the tilt keeping pace needs); `d` the DeckLawConfig. Pure functions.
+"""
+
+from __future__ import annotations
+
+import math
+
+from tagland.config.deck import DeckLawConfig
+from tagland.frames import ned_to_heading
+
+
+def touchdown_point(g: dict, d: DeckLawConfig) -> tuple[float, float]:
+    """(along, across) the deck's heading, m: the deck centre relative to the vehicle at the predicted touchdown."""
+    t_td = min(g["h"] / max(d.fast_rate_m_s, 0.1), d.touchdown_horizon_s)
+    pn, pe = g["e"][0] + g["v_rel"][0] * t_td, g["e"][1] + g["v_rel"][1] * t_td
+    return ned_to_heading(pn, pe, g["est"].heading_rad)
+
+
+def tilt_deg(veh) -> float:
+    """The vehicle's tilt from level, deg (roll and pitch in rad)."""
+    return math.degrees(math.acos(min(max(math.cos(veh.roll) * math.cos(veh.pitch), -1.0), 1.0)))
+
+
+def commit_reason(g: dict, veh, d: DeckLawConfig, tilt_limit_deg: float, gust_m_s2: float) -> str | None:
+    if g["age"] > d.fresh_s or g["need"] > tilt_limit_deg:
+        return None
+    tilt = tilt_deg(veh)
+    if tilt - g["need"] > d.commit_max_tilt_deg:
+        return None  # a gust (or a correction) leans it beyond what keeping pace needs: wait for a lull
+    if gust_m_s2 > d.commit_max_gust_m_s2:
+        return None  # a gust is blowing: it may drop or turn in the final second
+    if math.hypot(*g["v_rel"]) > d.commit_max_rel_speed_m_s:
+        return None  # sliding over the deck: a skid meeting it would trip the vehicle
+    k = 2.0 * g["sigma"]
+    # over the deck now and at the predicted touchdown: closing on the centre, the damping brakes the closing
+    # (a commit 0.41 m off, predicted to close to 0.11 m, touched down 0.43 m off)
+    for along, across in (ned_to_heading(g["e"][0], g["e"][1], g["est"].heading_rad), touchdown_point(g, d)):
+        if abs(across) + k > d.deck_half_width_m - d.commit_margin_m:
+            return None
+        if abs(along) + k > d.deck_half_length_m - d.commit_margin_m:
+            return None
+        if math.hypot(along, across) + k > d.commit_radius_m:
+            return None
+    return (f"height {g['h']:.2f} m, touchdown predicted {math.hypot(along, across):.2f} m from the deck "
+            f"centre, tilt {tilt:.0f} deg, {g['need']:.0f} deg to keep pace")
+
+
+def final_off_reason(g: dict, d: DeckLawConfig) -> str | None:
+    """Committed, but the predicted touchdown drifted off: climb away while there is height to."""
+    along, across = touchdown_point(g, d)
+    off = math.hypot(along, across)
+    if g["age"] > d.coast_s:
+        return None
+    if off > d.final_abort_offset_m:
+        return f"the touchdown drifted {off:.2f} m from the deck centre in the final approach"
+    rel = math.hypot(*g["v_rel"])
+    if rel > d.final_abort_rel_speed_m_s:  # a gust: the skids would meet a deck sliding under them
+        return f"the deck slides {rel:.2f} m/s under the vehicle in the final approach"
+    return None
