@@ -11,9 +11,7 @@ Rerunning the same command with the same --out resumes (finished trials are skip
 
 from __future__ import annotations
 
-import signal
 import sys
-import threading
 import time
 from pathlib import Path
 from typing import Any, Optional
@@ -99,10 +97,7 @@ def batch(
                 counts["ok"] += row["outcome"] == metrics.SUCCESS
                 bar.advance()
 
-        main_thread = threading.current_thread() is threading.main_thread()
-        # `kill` stops like Ctrl-C (cluster schedulers send TERM); signals can only be set from the main thread
-        previous = signal.signal(signal.SIGTERM, _terminate) if main_thread else None
-        try:
+        try:  # `kill` stops like Ctrl-C (cluster schedulers send TERM): see tagland.stop_signals
             with bar:
                 stats = execution.run_trials(todo, trial_fn, pool, on_result,
                                              execution.ChunkSizer(cfg.chunk_size, cfg.task_seconds))
@@ -111,9 +106,6 @@ def batch(
             print(f"tagland: interrupted: {out / store.TRIALS_CSV} holds {held}/{len(all_trials)} trials; "
                   "rerun the same command to resume", file=sys.stderr)
             raise typer.Exit(130)
-        finally:
-            if main_thread:
-                signal.signal(signal.SIGTERM, previous)
         elapsed = time.monotonic() - t0
         executor = cfg.scheduler or f"local x{pool.slots}"  # (ask the cluster while it is still connected)
 
@@ -136,10 +128,6 @@ def batch(
               f"{'...' if len(stats.lost) > 5 else ''}); rerun the same command to retry them", file=sys.stderr)
         return 1
     return 0
-
-
-def _terminate(signum, frame) -> None:
-    raise KeyboardInterrupt
 
 
 def _headline(out: Path, doc: dict[str, Any], elapsed: float, ran: int) -> str:

@@ -3,22 +3,13 @@
 from __future__ import annotations
 
 import importlib
-import signal
 import sys
-import threading
 
+from tagland import stop_signals
 
-def _exit_quietly(signum, frame) -> None:
-    raise SystemExit(128 + signum)  # still importing: nothing has started, nothing to clean up
-
-
-# A signal while the command's modules load (a second or more on a busy machine) ends it quietly,
-# not with a traceback; main() installs the handlers for the run itself.
-_LOADING = {}
-if threading.current_thread() is threading.main_thread():
-    for _sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
-        if signal.getsignal(_sig) in (signal.SIG_DFL, signal.default_int_handler):
-            _LOADING[_sig] = signal.signal(_sig, _exit_quietly)
+# A stop while the command's modules load (a second or more on a busy machine) ends it quietly,
+# never inside an import (see stop_signals); main() takes the signals again for the run itself.
+_LOADING = stop_signals.install(stop_signals.Phase.LOADING)
 
 import typer  # noqa: E402
 
@@ -69,8 +60,8 @@ def _root(
 
 for _name in COMMAND_MODULES:
     importlib.import_module(_name).register(app)
-for _sig, _handler in _LOADING.items():
-    signal.signal(_sig, _handler)
+if (_held := stop_signals.restore(_LOADING)) is not None:
+    raise SystemExit(128 + _held)  # a stop that came while loading: nothing has started
 
 
 MAX_ERROR_CHARS = 300  # an error line names the input and the problem; it never echoes a whole file
@@ -84,39 +75,24 @@ def fail(message: str) -> None:
     print(f"tagland: error: {text}", file=sys.stderr)
 
 
-def _stop_like_ctrl_c(signum, frame) -> None:
-    """SIGTERM and SIGHUP stop a command as Ctrl-C does, so its clean-up runs (staged outputs
-    removed, a flight left in HOLD, a batch's trials kept) instead of the process just dying."""
-    handler = signal.getsignal(signal.SIGINT)
-    if callable(handler) and handler is not _stop_like_ctrl_c:
-        handler(signal.SIGINT, frame)  # Python's (KeyboardInterrupt) or asyncio's (cancels the flight)
-    else:  # SIGINT ignored (a background job): still stop
-        raise KeyboardInterrupt
-
-
-def _install_signal_handlers() -> dict:
-    """Our handlers for SIGTERM/SIGHUP where they are at their default; returns what to restore."""
-    previous = {}
-    if threading.current_thread() is threading.main_thread():
-        for sig in (signal.SIGTERM, signal.SIGHUP):
-            if signal.getsignal(sig) in (signal.SIG_DFL, None):
-                previous[sig] = signal.signal(sig, _stop_like_ctrl_c)
-    return previous
-
-
 def main(argv: list[str] | None = None) -> int:
-    previous = _install_signal_handlers()
+    """SIGINT, SIGTERM and SIGHUP stop the command as Ctrl-C does, so its clean-up runs (staged
+    outputs removed, a flight left in HOLD, a batch's trials kept); one that arrives after the
+    command's try has ended still ends the process with 128 + its number."""
+    previous = stop_signals.install(stop_signals.Phase.BETWEEN)
+    rc = 130
     try:
-        return _main(argv)
+        rc = _main(argv)
     finally:
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
+        held = stop_signals.restore(previous)
+    return rc if held is None else 128 + held
 
 
 def _main(argv: list[str] | None) -> int:
     try:
         command = typer.main.get_command(app)
-        rv = command.main(args=argv, prog_name="tagland", standalone_mode=False)
+        with stop_signals.armed():
+            rv = command.main(args=argv, prog_name="tagland", standalone_mode=False)
     except UserError as exc:
         fail(str(exc))
         return 2

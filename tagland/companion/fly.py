@@ -27,6 +27,7 @@ from tagland.config.fly import FlyConfig
 from tagland.errors import UserError
 from tagland.flight.summary import Outcome, write_summary
 from tagland.output_dir import check_out_dir, make_staging_dir, publish
+from tagland import stop_signals
 from tagland.companion.mavsdk_link import FlyError, check_connect_url
 
 
@@ -64,7 +65,8 @@ def _pilot_for(cfg: FlyConfig, touchdown_thrust: float | None):
 def fly(cfg: FlyConfig, pilot_factory: Callable | None = None, say: Callable[[str], None] | None = None) -> dict:
     """Run one flight; returns the summary. UserError for bad input (before arming), FlyError for a
     flight that had to stop; KeyboardInterrupt after leaving offboard on Ctrl-C."""
-    summary = asyncio.run(fly_async(cfg, pilot_factory, say))
+    with stop_signals.asyncio_sigint():  # the first Ctrl-C cancels the flight's task: it leaves offboard
+        summary = asyncio.run(fly_async(cfg, pilot_factory, say))
     if summary.get("outcome") == Outcome.INTERRUPTED:  # left offboard cleanly; the CLI exits 130
         raise KeyboardInterrupt
     return summary

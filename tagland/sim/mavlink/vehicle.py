@@ -20,8 +20,6 @@ The run ends when the vehicle has flown and is disarmed on the ground or the dec
 
 from __future__ import annotations
 
-import json
-import signal
 import sys
 import time
 from collections.abc import Callable
@@ -41,10 +39,6 @@ CAMERA_HZ = 30.0
 LOG_HZ = 10.0
 LOOP_SLEEP_S = 0.002
 LINGER_S = 3.0  # keep serving after the verdict: the companion sees the disarm (1 Hz heartbeat), restores parameters
-class _Stop(Exception):
-    pass
-
-
 def kinematics_of(world) -> VehicleState:
     """The pose the served vehicle has: the truth (world NED), with its body rates, shifted by an
     active gps_glitch (the autopilot's position estimate jumps); the server puts it in PX4's local
@@ -121,10 +115,6 @@ def serve(
         + "; waiting for a companion (Ctrl-C to stop)"
     )
 
-    def on_term(signum, frame):  # SIGTERM ends the run like Ctrl-C, outputs still written
-        raise _Stop()
-
-    old_term = signal.signal(signal.SIGTERM, on_term) if _main_thread() else None
     if camera is not None:
         world.render_camera(rng)  # builds the renderer (ground texture: ~1 s) before the clock starts
     flight_log = FlightLog.for_sim_world(world, tmp / "flight.mcap") if tmp is not None else None
@@ -183,15 +173,13 @@ def serve(
                 verdict = verdict or judge.at_time_limit(None, False)
                 break
             time.sleep(LOOP_SLEEP_S)
-    except (KeyboardInterrupt, _Stop):
+    except KeyboardInterrupt:  # Ctrl-C, or SIGTERM / SIGHUP through tagland.stop_signals: outputs still written
         verdict = verdict or Verdict(Outcome.INTERRUPTED, "stopped by Ctrl-C / SIGTERM")
     except BaseException:
         if tmp is not None:  # a failure of ours: leave nothing half-written
             discard(tmp)
         raise
     finally:
-        if old_term is not None:
-            signal.signal(signal.SIGTERM, old_term)
         server.close()
         if camera is not None:
             camera.close()
@@ -281,44 +269,7 @@ def _prune(images: dict, oldest: int | None) -> None:
         del images[k]
 
 
-def _main_thread() -> bool:
-    import threading
-
-    return threading.current_thread() is threading.main_thread()
-
-
 def _received_target(ap) -> AttitudeSetpoint | None:
     """The attitude target the vehicle last received over MAVLink (its telemetry's setpoint)."""
     tgt = getattr(ap, "_target", None)
     return AttitudeSetpoint(*tgt) if tgt is not None else None
-
-
-def main(argv: list[str] | None = None) -> int:
-    """`python -m tagland.sim.mavlink.vehicle --mavlink URL [--gcs URL] [--camera-url URL] [--out DIR]`
-    (the same as `tagland sim --mavlink ...` with the default scenario; for tests and debugging)."""
-    import argparse
-
-    from tagland.config.scenario import ScenarioConfig
-
-    ap = argparse.ArgumentParser(description=main.__doc__)
-    ap.add_argument("--mavlink", required=True)
-    ap.add_argument("--gcs")
-    ap.add_argument("--camera-url")
-    ap.add_argument("--out")
-    ap.add_argument("--max-duration", type=float, default=None)
-    ap.add_argument("--seed", type=int, default=0)
-    a = ap.parse_args(argv)
-    kw = {"seed": a.seed}
-    if a.max_duration:
-        kw["max_duration"] = a.max_duration
-    try:
-        s = serve(ScenarioConfig(**kw), a.mavlink, a.gcs, a.camera_url, a.out)
-    except UserError as exc:
-        print(f"tagland: error: {exc}", file=sys.stderr)
-        return 2
-    print(json.dumps({k: s[k] for k in ("outcome", "outcome_reason", "landed_on_deck", "touchdown_offset_m", "sim_time_s")}))
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -1,0 +1,87 @@
+"""A stop signal becomes a KeyboardInterrupt at a known place: never inside an import (where a C
+extension's init turns it into `ImportError: initialization failed`), never outside the command's try."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from tagland import stop_signals
+from tagland.stop_signals import Phase
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture
+def taken_over():
+    previous = stop_signals.install(Phase.BETWEEN)
+    if signal.getsignal(signal.SIGINT) is not stop_signals.stop:
+        stop_signals.restore(previous)
+        pytest.skip("this test host keeps SIGINT for itself")
+    yield
+    stop_signals.restore(previous)
+
+
+def _module_that_signals_itself(tmp_path: Path, name: str, sig: int) -> None:
+    """The signal lands mid-import; the import then goes on for ~0.2 s and, as a pybind11 module's
+    init does (MuJoCo's), turns an exception raised in it into an ImportError."""
+    (tmp_path / f"{name}.py").write_text(
+        f"import os, time\ntry:\n    os.kill(os.getpid(), {int(sig)})\n    for _ in range(200):\n        time.sleep(0.001)\n"
+        "except BaseException as exc:\n    raise ImportError('initialization failed') from exc\nDONE = True\n")
+
+
+def test_a_stop_during_an_import_waits_for_the_import(tmp_path, monkeypatch, taken_over):
+    _module_that_signals_itself(tmp_path, "stopmod_a", signal.SIGINT)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    reached = []
+    with pytest.raises(KeyboardInterrupt):
+        with stop_signals.armed():
+            import stopmod_a  # noqa: F401
+            reached.append("imported")
+            time.sleep(5)  # the held stop is delivered again here
+    assert reached == ["imported"] and sys.modules["stopmod_a"].DONE
+
+
+def test_a_stop_outside_the_try_is_held_for_it(taken_over):
+    os.kill(os.getpid(), signal.SIGINT)
+    time.sleep(0.1)  # handled now (BETWEEN): nothing raised
+    with pytest.raises(KeyboardInterrupt):
+        with stop_signals.armed():
+            pytest.fail("the held stop must be raised on entry")  # pragma: no cover
+
+
+def test_restore_hands_back_a_stop_still_held():
+    previous = stop_signals.install(Phase.BETWEEN)
+    if signal.SIGINT not in previous:
+        stop_signals.restore(previous)
+        pytest.skip("this test host keeps SIGINT for itself")
+    os.kill(os.getpid(), signal.SIGINT)
+    time.sleep(0.1)
+    assert stop_signals.restore(previous) == signal.SIGINT
+    assert signal.getsignal(signal.SIGINT) is previous[signal.SIGINT]
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGHUP, signal.SIGINT])
+def test_the_cli_stopped_mid_import_exits_quietly(tmp_path, sig):
+    """The end-to-end case CI found: a stop while `tagland sim` imports MuJoCo. Here a module of the
+    command's own imports signals the process mid-import; the command must end 130 (or 128 + n),
+    one line at most, no traceback, nothing written."""
+    name = f"stopmod_cli_{int(sig)}"
+    _module_that_signals_itself(tmp_path, name, sig)
+    code = (f"import sys; sys.path.insert(0, {str(tmp_path)!r}); from tagland.cli import main as m\n"
+            f"import tagland.cli.sim as s\n"
+            f"orig = s._run_with_progress\n"
+            f"def run(*a, **k):\n    import {name}\n    return orig(*a, **k)\n"
+            f"s._run_with_progress = run\n"
+            f"sys.exit(m.main(['sim', '--no-video', '--out', {str(tmp_path / 'run')!r}]))\n")
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, cwd=tmp_path, env=env)
+    assert r.returncode in (130, 128 + sig), (r.returncode, r.stderr[-800:])
+    assert "Traceback" not in r.stderr and len(r.stderr.strip().splitlines()) <= 1, r.stderr[-800:]
+    assert not (tmp_path / "run").exists() and not [p for p in tmp_path.iterdir() if p.name.startswith(".run")]
