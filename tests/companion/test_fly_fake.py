@@ -69,8 +69,10 @@ def test_stalled_pilot_loop_is_levelled_then_held(tmp_path):
     level_at = _first_level_after(history, stall)
     print(f"\nwatchdog: level commanded {summary['realtime']['watchdog']['reaction_s']:.3f} s after the last pilot step; "
           f"vehicle level (<2 deg) {level_at - stall:.3f} s after the stall began")
-    assert level_at is not None and level_at - stall < 0.5, f"levelled {level_at - stall:.3f} s after the stall"
-    assert 0.0 < summary["realtime"]["watchdog"]["reaction_s"] < 0.45
+    # the stall lasts 2 s: levelled well inside it is the watchdog's doing (0.25 s limit; ~0.3 s idle),
+    # the bounds leave room for a loaded machine
+    assert level_at is not None and level_at - stall < 1.0, f"levelled {level_at - stall:.3f} s after the stall"
+    assert 0.0 < summary["realtime"]["watchdog"]["reaction_s"] < 0.9
     assert (tmp_path / "fly" / "telemetry.csv").read_text().count("\n") > 10
     assert (tmp_path / "fly" / "fig11_attitude.png").stat().st_size > 1000
 

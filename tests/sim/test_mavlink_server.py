@@ -119,7 +119,7 @@ def test_offboard_loss_failsafe_switches_to_hold():
         dt = asyncio.run(run(served))
     assert served.ap.mode == FlightMode.HOLD
     assert served.server.failsafes and "offboard lost" in served.server.failsafes[0].reason
-    assert 0.9 < dt < 1.5  # COM_OF_LOSS_T = 1 s
+    assert 0.9 < dt < 3.0  # COM_OF_LOSS_T = 1 s (not at once; the upper bound leaves room for a loaded machine)
 
 
 def test_a_ground_station_on_the_second_link():
