@@ -29,6 +29,9 @@ class DeckAttitude:
     pitch_rate: float
 
 
+_LEVEL = DeckAttitude(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)  # a still deck's (immutable: shared)
+
+
 class DeckMotion:
     def __init__(self, heave_m: float, roll_deg: float, pitch_deg: float, period_s: float, duration_s: float,
                  seed: int = 0):
@@ -54,7 +57,7 @@ class DeckMotion:
 
     def at(self, t: float) -> DeckAttitude:
         if self.still:
-            return DeckAttitude(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+            return _LEVEL
         (h, dh), (r, dr), (p, dp) = (self._eval(ch, t) for ch in self._channels)
         return DeckAttitude(h, r, p, dh, dr, dp)
 

@@ -53,6 +53,8 @@ MIN_START_CLEARANCE_M = 2.0  # the board's half length plus the vehicle's half s
 # (a 10 m/s line from 5 m: 'tipped over' at 0.55 s), which no pilot can help.
 TAKEOFF_CLEAR_S = 1.0
 GROUND_PATTERNS = 16  # the seed picks one of this many ground textures (built once per process)
+_STOPPED = (0.0,) * 6  # rotor speed references of a disarmed vehicle
+_NO_CONTACT = (False, False, False)
 
 
 def _check_takeoff_clearance(path, start_north: float, start_east: float) -> None:
@@ -181,7 +183,7 @@ class SimWorld:
         self._up_before = 0.0
         self._renderer = None
         self.decoys: tuple = ()  # decoy tags on the ground (tagland.sim.decoys), placed with the renderer
-        self._contacts = (False, False, False)
+        self._contacts = _NO_CONTACT
         self._update_contacts()
         self.autopilot.update(0.0, self._fc_kinematics())
 
@@ -212,7 +214,8 @@ class SimWorld:
             self.diverged = f"the physics diverged at t = {self.time:.3f} s (NaN/inf or huge acceleration)"
         self._steps += 1
         self.time = self._steps * self.dt
-        self._update_contacts()
+        if self.data.ncon or self._contacts is not _NO_CONTACT:
+            self._update_contacts()
 
     def _set_motor_refs(self, u) -> None:
         """Reference speeds of the motor commands u (0..1): gazebo_mavlink_interface's w = 1500 u + 100."""
@@ -221,7 +224,7 @@ class SimWorld:
             wmax, w0 = p.max_rot_velocity, p.idle_rot_velocity
             self._w_ref = [min(ui * wmax + w0, wmax) for ui in u]
         else:
-            self._w_ref = [0.0] * 6
+            self._w_ref = _STOPPED
 
     def _motors_follow(self) -> None:
         """One physics step of each motor's first-order lag towards its reference (exact for the step)."""
@@ -237,7 +240,6 @@ class SimWorld:
         component of each rotor's air-relative velocity and v_perpendicular its x, y part.
         Plain float arithmetic: on 6 rotors it is several times faster than numpy calls.
         """
-        p = self.p
         r00, r01, r02, r10, r11, r12, r20, r21, r22 = self._R_view.tolist()  # world NWU <- body FLU
         qx, qy, qz, wx, wy, wz = self._qv_view.tolist()
         wn, we, wd = self._wind_ned.tolist()
@@ -247,7 +249,7 @@ class SimWorld:
         vx = r00 * ax + r10 * ay + r20 * az + (wy * cz - wz * cy)
         vy = r01 * ax + r11 * ay + r21 * az + (wz * cx - wx * cz)
         vz = r02 * ax + r12 * ay + r22 * az + (wx * cy - wy * cx)
-        kf, cd, mu, v0, km = p.motor_constant, p.rotor_drag_coefficient, p.rolling_moment_coefficient, p.thrust_zero_airspeed, p.moment_constant
+        kf, cd, mu, v0, km = self._rotor_laws
         fx = fy = fz = tx = ty = tz = 0.0
         for (px, py, pz, di), w in zip(self._rotor_tuples, self.motor_w):
             ux = vx + (wy * pz - wz * py)
@@ -283,20 +285,24 @@ class SimWorld:
         self._rotor_moment_arm = np.hstack([self._skew(r) for r in self._rotor_flu])  # 3x18
         self._frame_drag = 0.5 * self.p.air_density * self.p.frame_cda_m2
         self._com_tuple = tuple(float(v) for v in self._com_flu)
+        p = self.p
+        self._rotor_laws = (p.motor_constant, p.rotor_drag_coefficient, p.rolling_moment_coefficient,
+                            p.thrust_zero_airspeed, p.moment_constant)
         self._rotor_tuples = [(*map(float, r), float(di)) for r, di in zip(self._rotor_flu, self._dirs)]
 
     def _set_rover(self, s: RoverState, snap: bool = False) -> None:
         k = self._deck_now()
         # MuJoCo NWU / FLU: east and yaw flip; heave is up; a +y hinge pitches the bow down
-        target = (s.north, -s.east, -s.yaw, k.heave, -k.pitch, k.roll)
-        rate = (s.v_north, -s.v_east, -s.yaw_rate, k.heave_rate, -k.pitch_rate, k.roll_rate)
-        q = self._rq_view.tolist()
-        err = [target[i] - q[i] for i in range(6)]
-        err[2] = (err[2] + math.pi) % (2.0 * math.pi) - math.pi
+        q0, q1, q2, q3, q4, q5 = self._rq_view.tolist()
+        e0, e1, e2 = s.north - q0, -s.east - q1, -s.yaw - q2
+        e3, e4, e5 = k.heave - q3, -k.pitch - q4, k.roll - q5
+        e2 = (e2 + math.pi) % (2.0 * math.pi) - math.pi
         if snap:
-            self._rq_view[:] = [q[i] + err[i] for i in range(6)]
-            err = [0.0] * 6
-        self._rv_view[:] = [rate[i] + 10.0 * err[i] for i in range(6)]  # joint-driven deck: velocities set every step
+            self._rq_view[:] = [q0 + e0, q1 + e1, q2 + e2, q3 + e3, q4 + e4, q5 + e5]
+            e0 = e1 = e2 = e3 = e4 = e5 = 0.0
+        # joint-driven deck: velocities set every step
+        self._rv_view[:] = [s.v_north + 10.0 * e0, -s.v_east + 10.0 * e1, -s.yaw_rate + 10.0 * e2,
+                            k.heave_rate + 10.0 * e3, -k.pitch_rate + 10.0 * e4, k.roll_rate + 10.0 * e5]
 
     def _update_contacts(self) -> None:
         deck = ground = body = False
@@ -310,7 +316,7 @@ class SimWorld:
                         deck = True
                     elif other == self._ground:
                         ground = True
-        self._contacts = (deck, ground, body)
+        self._contacts = (deck, ground, body) if deck or ground or body else _NO_CONTACT
 
     # ---- reading ---------------------------------------------------------------------------
     def _kinematics(self) -> Kinematics:

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -35,19 +36,20 @@ class CameraModel:
         object.__setattr__(self, "K", K)
         object.__setattr__(self, "dist", d)
 
-    @property
+    # cached: read on every pose and projection, and K and dist are read-only
+    @cached_property
     def fx(self) -> float:
         return float(self.K[0, 0])
 
-    @property
+    @cached_property
     def fy(self) -> float:
         return float(self.K[1, 1])
 
-    @property
+    @cached_property
     def cx(self) -> float:
         return float(self.K[0, 2])
 
-    @property
+    @cached_property
     def cy(self) -> float:
         return float(self.K[1, 2])
 
@@ -55,7 +57,7 @@ class CameraModel:
     def size(self) -> tuple[int, int]:
         return self.width, self.height
 
-    @property
+    @cached_property
     def has_distortion(self) -> bool:
         return bool(np.any(self.dist != 0.0))
 

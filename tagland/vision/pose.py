@@ -24,6 +24,7 @@ from tagland.vision.camera import CameraModel
 # OpenCV's IPPE_SQUARE object points (tag frame with y up, z out of the tag): TL, TR, BR, BL.
 _IPPE_SQUARE = np.array([[-0.5, 0.5, 0.0], [0.5, 0.5, 0.0], [0.5, -0.5, 0.0], [-0.5, -0.5, 0.0]])
 _FLIP_YZ = np.diag([1.0, -1.0, -1.0])  # IPPE tag frame (y up, z out) -> ours (y down, z in)
+_EYE = np.eye(3)
 
 
 def camera_down(attitude) -> np.ndarray | None:
@@ -40,17 +41,16 @@ def camera_down(attitude) -> np.ndarray | None:
     return R[2, :].copy()  # R^T @ (0, 0, 1)
 
 
-def _pick(rvecs, tvecs, errs, down: np.ndarray | None, R_obj: np.ndarray) -> int:
-    """Index of the solution to keep: best agreement of the plane normal with `down`, else lowest error."""
+def _pick(rvecs, tvecs, errs, down: np.ndarray | None, R_obj: np.ndarray) -> tuple[int, np.ndarray]:
+    """(index of the solution to keep, its rotation times R_obj): best agreement of the plane normal
+    with `down`, else the first (the lowest error)."""
     import cv2
 
     if down is None or len(rvecs) < 2:
-        return 0
-    scores = []
-    for rv in rvecs:
-        R = cv2.Rodrigues(rv)[0] @ R_obj
-        scores.append(float(R[:, 2] @ down))
-    return int(np.argmax(scores))
+        return 0, cv2.Rodrigues(rvecs[0])[0] @ R_obj
+    rotations = [cv2.Rodrigues(rv)[0] @ R_obj for rv in rvecs]
+    k = int(np.argmax([float(R[:, 2] @ down) for R in rotations]))
+    return k, rotations[k]
 
 
 def tag_pose(det: Detection, camera: CameraModel, size_m: float | None = None, attitude=None,
@@ -71,12 +71,11 @@ def tag_pose(det: Detection, camera: CameraModel, size_m: float | None = None, a
         return None
     if n < 1:
         return None
-    k = _pick(rvecs, tvecs, errs, camera_down(attitude), _FLIP_YZ)
-    R = cv2.Rodrigues(rvecs[k])[0] @ _FLIP_YZ
+    down = camera_down(attitude)
+    k, R = _pick(rvecs, tvecs, errs, down, _FLIP_YZ)
     t = np.asarray(tvecs[k], dtype=np.float64).reshape(3)
     err = float(np.asarray(errs).reshape(-1)[k]) if errs is not None and len(errs) else 0.0
     pose = TagPose(R=R, t=t, reprojection_error_px=err)
-    down = camera_down(attitude)
     if level and down is not None:
         obj_ours = (_IPPE_SQUARE * s) @ _FLIP_YZ  # same points in our tag frame
         pose = level_pose(obj_ours, img, camera, down, pose)
@@ -104,17 +103,20 @@ def board_pose(detections, camera: CameraModel, board: Board, attitude=None, lev
         n, rvecs, tvecs, errs = cv2.solvePnPGeneric(obj_a, img_a, camera.K, camera.dist, flags=cv2.SOLVEPNP_IPPE)
         if n < 1:
             return None
-        k = _pick(rvecs, tvecs, errs, camera_down(attitude), np.eye(3))
+        down = camera_down(attitude)
+        k, R = _pick(rvecs, tvecs, errs, down, _EYE)
+        if level and down is not None:
+            # the level fit starts from the IPPE pose and converges on its own (Gauss-Newton to 1e-8):
+            # an LM refinement first would only move its start; its reprojection error replaces the free pose's
+            t = np.asarray(tvecs[k], dtype=np.float64).reshape(3)
+            return level_pose(obj_a, img_a, camera, down, TagPose(R=R, t=t, reprojection_error_px=0.0))
         rv, tv = cv2.solvePnPRefineLM(obj_a, img_a, camera.K, camera.dist, rvecs[k].copy(), tvecs[k].copy())
     except cv2.error:
         return None
+    R, t = cv2.Rodrigues(rv)[0], np.asarray(tv, dtype=np.float64).reshape(3)
     proj, _ = cv2.projectPoints(obj_a, rv, tv, camera.K, camera.dist)
     err = float(np.sqrt(np.mean(np.sum((proj.reshape(-1, 2) - img_a.reshape(-1, 2)) ** 2, axis=1))))
-    pose = TagPose(R=cv2.Rodrigues(rv)[0], t=np.asarray(tv, dtype=np.float64).reshape(3), reprojection_error_px=err)
-    down = camera_down(attitude)
-    if level and down is not None:
-        pose = level_pose(obj_a, img_a, camera, down, pose)
-    return pose
+    return TagPose(R=R, t=t, reprojection_error_px=err)
 
 
 def _align_z(down: np.ndarray) -> np.ndarray:
@@ -134,6 +136,30 @@ def _rz(a: float) -> np.ndarray:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
+def _solve_augmented(M: list[list[float]]) -> list[float] | None:
+    """x of the n x (n + 1) augmented system [A | b] (A x = b), by Gaussian elimination with partial
+    pivoting, in place; None if A is singular. For the 4 x 4 normal equations below: numpy's
+    per-call cost was most of the fit's time."""
+    n = len(M)
+    for c in range(n):
+        p = max(range(c, n), key=lambda r: abs(M[r][c]))
+        if M[p][c] == 0.0:
+            return None
+        M[c], M[p] = M[p], M[c]
+        pivot = M[c]
+        for r in range(c + 1, n):
+            row = M[r]
+            f = row[c] / pivot[c]
+            if f != 0.0:
+                for j in range(c, n + 1):
+                    row[j] -= f * pivot[j]
+    x = [0.0] * n
+    for r in range(n - 1, -1, -1):
+        row = M[r]
+        x[r] = (row[n] - sum(row[j] * x[j] for j in range(r + 1, n))) / row[r]
+    return x
+
+
 def level_pose(obj: np.ndarray, img: np.ndarray, camera: CameraModel, down: np.ndarray, init: TagPose) -> TagPose:
     """Refine a pose whose plane normal (object +z) is known to be `down` (4 DoF: yaw about it + t).
 
@@ -147,16 +173,17 @@ def level_pose(obj: np.ndarray, img: np.ndarray, camera: CameraModel, down: np.n
     if camera.has_distortion:
         rays = camera.unproject(pts)
         xy = rays[:, :2] / rays[:, 2:3]
+        meas = xy.tolist()
     else:  # the pinhole's normalised coordinates directly (unproject's unit rays, not normalised)
-        y = (pts[:, 1] - camera.cy) / camera.fy
-        xy = np.stack([(pts[:, 0] - camera.cx - camera.K[0, 1] * y) / camera.fx, y], axis=1)
+        fx, fy, cx, cy, skew = camera.fx, camera.fy, camera.cx, camera.cy, float(camera.K[0, 1])
+        meas = [((u - cx - skew * y) / fx, y) for u, y in ((u, (v - cy) / fy) for u, v in pts.tolist())]
+        xy = np.array(meas)
     A = _align_z(np.asarray(down, dtype=np.float64))
     Rl = A.T @ init.R  # init rotation in the aligned frame; keep its rotation about z
     yaw = float(np.arctan2(Rl[1, 0] - Rl[0, 1], Rl[0, 0] + Rl[1, 1]))
     t = [float(v) for v in np.asarray(init.t, dtype=np.float64).reshape(3)]
     # a handful of points: plain floats beat numpy's per-call cost here
     pts_o = obj.tolist()
-    meas = xy.tolist()
     (a00, a01, a02), (a10, a11, a12), (a20, a21, a22) = A.tolist()
     for _ in range(20):
         c, s = math.cos(yaw), math.sin(yaw)
@@ -186,10 +213,9 @@ def level_pose(obj: np.ndarray, img: np.ndarray, camera: CameraModel, down: np.n
             g1 += iz * ru
             g2 += iz * rv
             g3 += wu * ru + wv * rv
-        H = [[h00, h01, h02, h03], [h01, h11, 0.0, h13], [h02, 0.0, h22, h23], [h03, h13, h23, h33]]
-        try:
-            step = np.linalg.solve(H, [-g0, -g1, -g2, -g3]).tolist()
-        except np.linalg.LinAlgError:
+        H = [[h00, h01, h02, h03, -g0], [h01, h11, 0.0, h13, -g1], [h02, 0.0, h22, h23, -g2], [h03, h13, h23, h33, -g3]]
+        step = _solve_augmented(H)
+        if step is None:
             break
         yaw += step[0]
         t = [t[0] + step[1], t[1] + step[2], t[2] + step[3]]
