@@ -19,6 +19,7 @@ The board centre (the origin) is the landing target.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
@@ -41,7 +42,8 @@ class Board:
     length_m: float
     width_m: float
 
-    @property
+    # cached (the board is immutable): the pose, the tracking and the detector ask on every frame
+    @cached_property
     def ids(self) -> tuple[int, ...]:
         return tuple(t.tag_id for t in self.tags)
 
@@ -55,11 +57,22 @@ class Board:
         return tag_id in self.ids
 
     def corners_board(self, tag_id: int) -> np.ndarray:
-        """4x3 corners TL, TR, BR, BL (as printed) of a tag's black border, board frame, metres."""
-        t = self.tag(tag_id)
-        h = t.size_m / 2.0
-        x, y = t.center_xy
-        return np.array([[x + h, y - h, 0.0], [x + h, y + h, 0.0], [x - h, y + h, 0.0], [x - h, y - h, 0.0]])
+        """4x3 corners TL, TR, BR, BL (as printed) of a tag's black border, board frame, metres (read-only)."""
+        corners = self._corners.get(tag_id)
+        if corners is None:
+            self.tag(tag_id)  # raises: not on the board
+        return corners
+
+    @cached_property
+    def _corners(self) -> dict[int, np.ndarray]:
+        out = {}
+        for t in self.tags:
+            h = t.size_m / 2.0
+            x, y = t.center_xy
+            c = np.array([[x + h, y - h, 0.0], [x + h, y + h, 0.0], [x - h, y + h, 0.0], [x - h, y - h, 0.0]])
+            c.setflags(write=False)
+            out[t.tag_id] = c
+        return out
 
     def outline_board(self) -> np.ndarray:
         """4x3 board corners (front-left, front-right, back-right, back-left), board frame."""

@@ -23,7 +23,7 @@ APRILTAG_TO_PRINTED = [3, 2, 1, 0]  # BL, BR, TR, TL -> TL, TR, BR, BL
 def pixel_width(corners: np.ndarray) -> float:
     """Mean side length of a 4x2 quad, pixels (the paper's Pw)."""
     c = np.asarray(corners, dtype=np.float64)
-    return float(np.mean(np.linalg.norm(c - np.roll(c, -1, axis=0), axis=1)))
+    return float(np.mean(np.linalg.norm(c - c[[1, 2, 3, 0]], axis=1)))
 
 
 def from_apriltag(r, offset_xy: tuple[float, float] = (0.0, 0.0), scale: float = 1.0,

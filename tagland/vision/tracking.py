@@ -42,6 +42,9 @@ class TrackingDetector:
         self.max_roi_fraction = max_roi_fraction
         self.acquire_every = max(1, int(acquire_every))
         self._dets: dict[float, TagDetector] = {}
+        # every board tag's corners, homogeneous board-plane coordinates (x, y, 1): placed by the homography
+        self._board_corners_h = [] if board is None else [np.c_[board.corners_board(tid)[:, :2], np.ones(4)]
+                                                          for tid in board.ids]
         self._full = self._detector(self.decimate)
         self.reset()
 
@@ -71,8 +74,8 @@ class TrackingDetector:
             H, _ = cv2.findHomography(obj, img, 0)
             if H is not None:
                 quads = []
-                for tid in self.board.ids:
-                    p = np.c_[self.board.corners_board(tid)[:, :2], np.ones(4)] @ H.T
+                for p in self._board_corners_h:
+                    p = p @ H.T
                     if np.all(p[:, 2] > 1e-9):
                         quads.append(p[:, :2] / p[:, 2:3])
         return [q + shift for q in quads]
