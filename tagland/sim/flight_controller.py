@@ -107,8 +107,8 @@ class FlightController(Px4ModesMixin):
         self.R_bias = _rotation9(b[0], b[1], 0.0)
         self._est_rng = rng
         self._est_sigma = np.array([self.c.position_error_std_m] * 3 + [self.c.velocity_error_std_m_s] * 3)
-        self._est_err = self._est_sigma * rng.normal(size=6)
-        self._est_err_f = self._est_err.tolist()
+        self._est_err_f = (self._est_sigma * rng.normal(size=6)).tolist()  # plain floats: updated at 50 Hz
+        self._est_sigma_f = self._est_sigma.tolist()
         self._est_err_t = 0.0
         self.position_glitch_ned = (0.0, 0.0, 0.0)  # a gps_glitch fault (tagland.sim.faults) shifts the estimate
         self.home = np.zeros(3)
@@ -219,8 +219,8 @@ class FlightController(Px4ModesMixin):
         self.now = t
         if t - self._est_err_t >= ESTIMATE_ERROR_PERIOD_S - 1e-9:  # EKF error: Gauss-Markov at 50 Hz
             phi = math.exp(-(t - self._est_err_t) / self.c.estimate_error_tau_s)
-            self._est_err = phi * self._est_err + math.sqrt(1 - phi * phi) * self._est_sigma * self._est_rng.normal(size=6)
-            self._est_err_f = self._est_err.tolist()
+            c, noise = math.sqrt(1 - phi * phi), self._est_rng.normal(size=6).tolist()
+            self._est_err_f = [phi * e + c * s * n for e, s, n in zip(self._est_err_f, self._est_sigma_f, noise)]
             self._est_err_t = t
         e0, e1, e2, e3, e4, e5 = self._est_err_f
         (pn, pe, pd), (vn, ve, vd), (gn, ge, gd) = kin.pos, kin.vel, self.position_glitch_ned
