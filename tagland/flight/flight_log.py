@@ -136,7 +136,7 @@ class FlightLog:
     def for_sim_world(cls, world, path: Path | None, live: bool = False) -> "FlightLog":
         """The log of a simulated flight: the world's camera, board and camera mount (renderer built)."""
         if getattr(world, "camera", None) is None:
-            world.render_at(*world.camera_pose(), world.deck_pose())  # builds the renderer: camera, board
+            world.build_renderer()  # camera, board
         cam_pos, _ = world.camera_pose()
         tr = world.truth()
         offset = np.asarray(tr.R_ned_frd).T @ (np.asarray(cam_pos) - np.asarray(tr.pos_ned))  # body FRD

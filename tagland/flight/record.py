@@ -180,11 +180,12 @@ COLUMNS: tuple[Column, ...] = (
 HEADER: tuple[str, ...] = tuple(c.name for c in COLUMNS)
 INDEX: dict[str, int] = {name: i for i, name in enumerate(HEADER)}
 _PLAN = tuple((_SOURCE_NAMES.index(c.source), c.read) for c in COLUMNS)
+_SOURCE_FNS = tuple(SOURCES[k] for k in _SOURCE_NAMES)
 
 
 def row_of(step: StepRecord) -> tuple:
-    srcs = [SOURCES[k](step) for k in _SOURCE_NAMES]
-    return tuple(None if (x := srcs[i]) is None else read(x) for i, read in _PLAN)
+    srcs = [source(step) for source in _SOURCE_FNS]
+    return tuple([None if (x := srcs[i]) is None else read(x) for i, read in _PLAN])  # a list is built faster than a generator
 
 
 class Telemetry:

@@ -136,7 +136,7 @@ def simulate(scenario, out_dir: Path | None = None, *, video: bool = True,
 def _fly(sc, pcfg, Pilot, apply_setpoint, build_observation, video_dir: Path | None, progress,
          keep_telemetry: bool = True, mcap_path: Path | None = None, live: bool = False):
     world = SimWorld(sc, physics_hz=PHYSICS_HZ)
-    world.render_at(*world.camera_pose(), world.deck_pose())  # build the renderer (camera, board)
+    world.build_renderer()  # camera, board
     pilot = Pilot(pcfg)
     detect = _make_detector(world.board)
     frames = _Frames(world, sc.seed)

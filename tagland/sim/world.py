@@ -367,13 +367,17 @@ class SimWorld:
     def render_camera(self, rng: np.random.Generator | None = None) -> np.ndarray:
         return self.render_at(*self.camera_pose(), self.deck_pose(), rng=rng)
 
-    def render_at(self, cam_pos, R_wc, deck_pose, rng=None) -> np.ndarray:
+    def build_renderer(self) -> None:
+        """Build (or take from the process's cache) the renderer: sets `camera`, `board`, `decoys`."""
         if self._renderer is None:
             from tagland.sim.decoys import place_decoys
 
             self._renderer = _renderer(self.scenario.seed % GROUND_PATTERNS)
             self.camera, self.board = self._renderer.camera, self._renderer.board
             self.decoys = place_decoys(self.scenario, self.path, self.board)
+
+    def render_at(self, cam_pos, R_wc, deck_pose, rng=None) -> np.ndarray:
+        self.build_renderer()
         sc = self.scenario
         return self._renderer.render(cam_pos, R_wc, deck_pose=deck_pose, rng=rng, noise_std=sc.image_noise,
                                      blur_px=sc.image_blur, exposure=sc.exposure, decoys=self.decoys)
