@@ -103,6 +103,16 @@ class CameraSource:
         def opener() -> None:
             import cv2
 
+            # OpenCV's own log ("Camera index out of range" from a probed backend) likewise; it is
+            # process-wide, so it is lowered only while opening
+            level = cv2.utils.logging.getLogLevel()
+            cv2.utils.logging.setLogLevel(cv2.utils.logging.LOG_LEVEL_SILENT)
+            try:
+                _open(cv2)
+            finally:
+                cv2.utils.logging.setLogLevel(level)
+
+        def _open(cv2) -> None:
             while True:
                 try:
                     if kind == "url":

@@ -77,15 +77,20 @@ def test_bad_flag_values(capsys, video):
     assert rc == 2 and len(err) == 1 and "on_interrupt" in err[0]
 
 
-def test_dead_stream_url_is_one_line_on_the_real_stderr():
+@pytest.mark.parametrize("camera, words", [
+    ("dead url", "nothing serving it"),
+    ("57", "cannot open as a camera device"),  # no such device: OpenCV's backends log their own line
+])
+def test_a_camera_that_will_not_open_is_one_line_on_the_real_stderr(camera, words):
     import subprocess
     import sys
 
+    spec = f"http://127.0.0.1:{_free_tcp_port()}/camera.mjpg" if camera == "dead url" else camera
     r = subprocess.run([sys.executable, "-m", "tagland.cli.main", "fly", "--connect", "udpin://127.0.0.1:14540",
-                        "--camera", f"http://127.0.0.1:{_free_tcp_port()}/camera.mjpg", "--camera-timeout", "1"],
+                        "--camera", spec, "--camera-timeout", "1"],
                        capture_output=True, text=True, timeout=60)
     assert r.returncode == 2
-    assert r.stderr.strip().splitlines() == [r.stderr.strip()] and "nothing serving it" in r.stderr
+    assert r.stderr.strip().splitlines() == [r.stderr.strip()] and words in r.stderr, r.stderr
 
 
 def test_connect_url_spellings():
