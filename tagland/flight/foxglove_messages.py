@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from tagland.frames import euler_to_R, quaternion_xyzw
+from tagland.frames import euler_to_R, nadir_camera_rotation, quaternion_xyzw, yaw_matrix
 
 WORLD, MAP, VEHICLE, DECK, CAMERA = "world", "map", "vehicle", "deck", "camera"
 # ENU from NED: x_enu = east, y_enu = north, z_enu = -down
@@ -31,7 +31,7 @@ def ts(t: float):
 
 def transform(stamp, parent: str, child: str, translation, R):
     """One FrameTransform at `stamp` (a foxglove Timestamp: one per instant, shared by its transforms);
-    R: the child's axes in the parent, a 3x3 array or nested rows."""
+    R: the child's axes in the parent (3x3)."""
     from foxglove.messages import FrameTransform, Quaternion, Vector3
 
     x, y, z = translation.tolist() if isinstance(translation, np.ndarray) else (float(v) for v in translation)
@@ -47,28 +47,21 @@ def static_transforms(t: float) -> list:
 
 def flight_transforms(rec, camera_offset_frd) -> list:
     """world -> vehicle (truth if the path has it, else the autopilot's estimate), world -> deck
-    (simulator only), vehicle -> camera (the gimbal holds it nadir, turning with the heading).
-    Plain floats: this runs for every telemetry row."""
+    (simulator only), vehicle -> camera (the gimbal holds it nadir, turning with the heading)."""
     stamp, out = ts(rec.t), []
     tr, v = rec.truth, rec.vehicle
     if tr is not None:
-        pos, R_wv = tr.pos_ned, np.asarray(tr.R_ned_frd, dtype=np.float64).tolist()
+        pos, R_wv = tr.pos_ned, np.asarray(tr.R_ned_frd, dtype=np.float64)
     elif v is not None:
-        pos, R_wv = v.position_ned, euler_to_R(v.roll, v.pitch, v.yaw).tolist()
+        pos, R_wv = v.position_ned, euler_to_R(v.roll, v.pitch, v.yaw)
     else:
         return out
     out.append(transform(stamp, WORLD, VEHICLE, pos, R_wv))
-    (a, b, c), (d, e, f), (g, h, i) = R_wv
-    yaw = math.atan2(d, a)  # the gimbal: level, turning with the heading
-    cy, sy = math.cos(yaw), math.sin(yaw)
-    # R_wv^T @ nadir_camera_rotation(yaw), whose columns are (-sin, cos, 0), (-cos, -sin, 0), (0, 0, 1)
-    R_vc = [[-sy * a + cy * d, -cy * a - sy * d, g], [-sy * b + cy * e, -cy * b - sy * e, h],
-            [-sy * c + cy * f, -cy * c - sy * f, i]]
-    out.append(transform(stamp, VEHICLE, CAMERA, camera_offset_frd, R_vc))
+    R_wc = nadir_camera_rotation(math.atan2(R_wv[1, 0], R_wv[0, 0]))  # the gimbal: level, turning with the heading
+    out.append(transform(stamp, VEHICLE, CAMERA, camera_offset_frd, R_wv.T @ R_wc))
     if tr is not None:
         ro = tr.rover
-        cr, sr = math.cos(ro.yaw), math.sin(ro.yaw)
-        out.append(transform(stamp, WORLD, DECK, (ro.north, ro.east, tr.deck_down), [[cr, -sr, 0.0], [sr, cr, 0.0], [0.0, 0.0, 1.0]]))
+        out.append(transform(stamp, WORLD, DECK, (ro.north, ro.east, tr.deck_down), yaw_matrix(ro.yaw)))
     return out
 
 
