@@ -40,6 +40,11 @@ def euler_of_rows(R) -> tuple[float, float, float]:
     return math.atan2(R[7], R[8]), -math.asin(max(-1.0, min(1.0, R[6]))), math.atan2(R[3], R[0])
 
 
+def tilt_deg(roll: float, pitch: float) -> float:
+    """The angle between body down and world down, degrees, of a ZYX Euler attitude (rad)."""
+    return math.degrees(math.acos(max(-1.0, min(1.0, math.cos(roll) * math.cos(pitch)))))
+
+
 def yaw_matrix(yaw: float) -> np.ndarray:
     """Rotation about world down (NED z) by `yaw` radians: world NED <- heading frame."""
     c, s = math.cos(yaw), math.sin(yaw)

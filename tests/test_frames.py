@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -18,6 +19,7 @@ from tagland.frames import (
     ned_to_heading,
     quaternion_wxyz_to_euler,
     quaternion_xyzw,
+    tilt_deg,
     yaw_matrix,
 )
 
@@ -81,3 +83,11 @@ def test_mavlink_quaternion_is_the_same_rotation_and_round_trips(roll, pitch, ya
     back = quaternion_wxyz_to_euler(w * scale, x * scale, y * scale, z * scale)
     assert np.allclose(euler_to_R(*back), euler_to_R(roll, pitch, yaw), atol=1e-9)
     assert euler_to_quaternion_wxyz(0.3, 0.0, 0.0)[1] > 0  # roll right is +x (about body forward)
+
+
+@given(st.floats(-1.5, 1.5), st.floats(-1.5, 1.5), angle)
+def test_tilt_is_the_angle_between_body_down_and_world_down(roll, pitch, yaw):
+    body_down_in_world = euler_to_R(roll, pitch, yaw) @ [0.0, 0.0, 1.0]
+    expected = math.degrees(math.acos(np.clip(body_down_in_world[2], -1.0, 1.0)))
+    assert math.isclose(tilt_deg(roll, pitch), expected, abs_tol=1e-6)
+    assert tilt_deg(math.radians(30.0), 0.0) == pytest.approx(30.0) and tilt_deg(0.0, 0.0) == 0.0

@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 
 from tagland.config.deck import DeckLawConfig
-from tagland.frames import ned_to_heading
+from tagland.frames import ned_to_heading, tilt_deg
 
 
 def touchdown_point(g: dict, d: DeckLawConfig) -> tuple[float, float]:
@@ -22,15 +22,10 @@ def touchdown_point(g: dict, d: DeckLawConfig) -> tuple[float, float]:
     return ned_to_heading(pn, pe, g["est"].heading_rad)
 
 
-def tilt_deg(veh) -> float:
-    """The vehicle's tilt from level, deg (roll and pitch in rad)."""
-    return math.degrees(math.acos(min(max(math.cos(veh.roll) * math.cos(veh.pitch), -1.0), 1.0)))
-
-
 def commit_reason(g: dict, veh, d: DeckLawConfig, tilt_limit_deg: float, gust_m_s2: float) -> str | None:
     if g["age"] > d.fresh_s or g["need"] > tilt_limit_deg:
         return None
-    tilt = tilt_deg(veh)
+    tilt = tilt_deg(veh.roll, veh.pitch)
     if tilt - g["need"] > d.commit_max_tilt_deg:
         return None  # a gust (or a correction) leans it beyond what keeping pace needs: wait for a lull
     if gust_m_s2 > d.commit_max_gust_m_s2:

@@ -19,11 +19,11 @@ The core also keeps what every path needs from the autopilot's states:
 from __future__ import annotations
 
 import dataclasses
-import math
 from collections import deque
 from collections.abc import Callable
 from typing import Any
 
+from tagland.frames import tilt_deg
 from tagland.flight.record import StepRecord, Telemetry
 from tagland.flight.summary import Outcome
 from tagland.flight.touchdown_guard import GuardAction, TouchdownGuard
@@ -125,8 +125,7 @@ class FlightCore:
         if self.armed_t is None and v.armed:
             self.armed_t = t
         if v.armed and not v.landed:
-            c = math.cos(v.roll) * math.cos(v.pitch)
-            self.max_tilt_deg = max(self.max_tilt_deg, math.degrees(math.acos(max(-1.0, min(1.0, c)))))
+            self.max_tilt_deg = max(self.max_tilt_deg, tilt_deg(v.roll, v.pitch))
 
     def ending(self, vehicle: VehicleState) -> tuple[Outcome, str] | None:
         """How the flight ended, judged from the pilot and the autopilot's report (no truth)."""

@@ -27,6 +27,7 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
+from tagland.frames import tilt_deg
 from tagland.types import PilotState, VehicleState
 
 
@@ -78,7 +79,7 @@ class TouchdownGuard:
             return None
         self.landed_since = None
         vn, ve, vd = v.velocity_ned
-        tilt = math.degrees(math.acos(max(-1.0, min(1.0, math.cos(v.roll) * math.cos(v.pitch)))))
+        tilt = tilt_deg(v.roll, v.pitch)
         speed = math.hypot(vn, ve)
         if abs(vd) > lim.z_vel_max or tilt > lim.max_tilt_deg:  # not (yet) resting on the gear
             self.contact_since = None
