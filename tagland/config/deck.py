@@ -50,6 +50,11 @@ class EstimatorConfig(StrictModel):
         "0.162 m below the base link)."
     )
     history_s: float = Field(3.0, gt=0.5, le=30.0, description="Vehicle states kept to place frames in time, s.")
+    position_smoothing_s: float = Field(2.0, ge=0.0, le=30.0, description="The vehicle's positions are its "
+                                        "velocity integrated and pulled towards the autopilot's position with this "
+                                        "time constant, s (0: the autopilot's as they come): the deck's frames "
+                                        "are placed with them, and an EKF position that wanders by centimetres "
+                                        "within 0.5 s made the deck seem to brake in the last metre.")
     latency: Literal["estimate", "fixed"] = Field(
         "estimate", description="Camera latency: 'estimate' online from the data (frames stamped on arrival), or "
         "'fixed' at latency_s."
@@ -96,6 +101,9 @@ class DeckLawConfig(StrictModel):
     ki_per_s3: float = Field(0.4, ge=0.0, le=20.0, description="Integral of the offset, kept along and across the "
                              "deck's heading (a steady lag turns with the deck), m/s^2 per m s.")
     integral_max_m_s2: float = Field(1.5, ge=0.0, le=30.0, description="Clamp of the integral term, m/s^2.")
+    integral_radius_m: float = Field(0.3, gt=0.0, le=50.0, description="The offset is integrated only this close to "
+                                     "the deck centre (and within the descent gate), m: the approach's overshoot "
+                                     "wound it up the wrong way for the whole descent.")
     gust_tau_s: float = Field(0.2, ge=0.0, le=10.0, description="The air's push fed forward from the vehicle's own "
                               "history (tagland.control.disturbance), low-passed with this, s; 0: the 20 s wind fit's.")
     lead_s: float = Field(0.3, ge=0.0, le=3.0, description="The deck's velocity fed forward is turned this far "
@@ -130,6 +138,10 @@ class DeckLawConfig(StrictModel):
     commit_max_tilt_deg: float = Field(10.0, gt=0.0, le=60.0, description="... and only while the vehicle leans "
                                        "less than this beyond what keeping pace needs: a gust leaning it waits for a "
                                        "lull, deg (an absolute 15 deg never let it commit on a 3 m/s circle).")
+    commit_tilt_margin_deg: float = Field(5.0, ge=0.0, le=45.0, description="... and only while keeping pace needs "
+                                          "this much less than the touchdown tilt: committed at 25 deg of a 27 deg "
+                                          "limit in a 3 m/s wind, the vehicle had 2 deg to correct with, fell 0.4 m/s "
+                                          "behind the deck and slid off it after contact (realistic, tuning), deg.")
     commit_max_gust_m_s2: float = Field(3.0, gt=0.0, le=30.0, description="... and only while the push beyond the "
                                         "steady wind's is below this (a gust may change in the final second), m/s^2.")
     commit_max_rel_speed_m_s: float = Field(0.35, gt=0.0, le=30.0, description="... and only while the vehicle "
@@ -153,6 +165,13 @@ class DeckLawConfig(StrictModel):
     go_around_sigma_m: float = Field(0.35, gt=0.0, le=10.0, description="... or the position sigma passes this, m.")
     go_around_rel_speed_m_s: float = Field(2.0, gt=0.0, le=30.0, description="... or the relative speed this, m/s.")
     reapproach_height_m: float = Field(4.0, gt=0.0, le=50.0, description="A go-around climbs to this height, m.")
+    balk_height_m: float = Field(1.5, gt=0.0, le=50.0, description="A go-around with the deck still under the "
+                                 "vehicle (no commit in time, a final approach that drifted or slid in a gust) climbs "
+                                 "only to this, m: climbing to reapproach_height_m each time, gusty tuning trials "
+                                 "timed out after 4-7 go-arounds.")
+    go_around_extra_tilt_deg: float = Field(15.0, gt=0.0, le=60.0, description="A go-around leans at most this "
+                                            "beyond what keeping pace needs, deg: one at the 40 deg limit and full "
+                                            "thrust, flown on by PX4 through a link loss, tipped over (faults).")
     decline_after_s: float = Field(25.0, gt=0.0, le=600.0, description="The deck asking for more than the touchdown "
                                    "tilt this long: decline (abort), s.")
     decline_hold_m: float = Field(3.0, gt=0.0, le=50.0, description="... and meanwhile hold at least this high, m.")

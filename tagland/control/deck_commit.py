@@ -23,8 +23,8 @@ def touchdown_point(g: dict, d: DeckLawConfig) -> tuple[float, float]:
 
 
 def commit_reason(g: dict, veh, d: DeckLawConfig, tilt_limit_deg: float, gust_m_s2: float) -> str | None:
-    if g["age"] > d.fresh_s or g["need"] > tilt_limit_deg:
-        return None
+    if g["age"] > d.fresh_s or g["need"] > tilt_limit_deg - d.commit_tilt_margin_deg:
+        return None  # stale, or keeping pace leaves too little tilt to correct with before the touchdown limit
     tilt = tilt_deg(veh.roll, veh.pitch)
     if tilt - g["need"] > d.commit_max_tilt_deg:
         return None  # a gust (or a correction) leans it beyond what keeping pace needs: wait for a lull

@@ -23,9 +23,11 @@ sigmas lies within r = gate_radius + gate_radius_per_m x h, none beyond 2 r. Ver
 - go around from the final approach (above `go_around_final_min_m`) when the predicted touchdown
   drifts off or the deck slides under the vehicle faster than `final_abort_rel_speed_m_s`;
 - go around below `go_around_below_m` when the deck outruns the vehicle (offset beyond
-  `go_around_offset_factor` gate radii, or relative speed beyond `go_around_rel_speed_m_s`), its
-  estimate grows too uncertain, or no commit comes within `commit_wait_s`; the go-around climbs to
-  `reapproach_height_m` while following, then approaches again;
+  `go_around_offset_factor` gate radii, or relative speed beyond `go_around_rel_speed_m_s`), or its
+  estimate grows too uncertain: the go-around climbs to `reapproach_height_m` while following (leaning
+  at most `go_around_extra_tilt_deg` beyond what keeping pace needs), then approaches again; when the
+  deck is still under the vehicle (no commit within `commit_wait_s`, a final approach that drifted or
+  slid) it balks instead, climbing only to `balk_height_m`;
 - decline when keeping pace asks for more than the touchdown tilt for `decline_after_s` (meanwhile
   it holds at least `decline_hold_m` up): an abort, never a crash.
 Search without a target: chase the deck's prediction for `chase_s` (a rover that drove out of view),
@@ -78,6 +80,7 @@ class DeckLaw:
         self._int_t: float | None = None
         self._chasing = False  # searching along the deck's prediction
         self._commit: tuple[float, float] | None = None  # (t, downward speed) at the commit
+        self._climb_to = self.config.deck.reapproach_height_m  # the height the go-around asked for climbs to
 
     # ---- inputs ----------------------------------------------------------------------------
 
@@ -149,29 +152,33 @@ class DeckLaw:
             if self._steep_since is not None and t - self._steep_since >= d.decline_after_s:
                 out["decline"] = (f"keeping pace with the deck needs {g['need']:.0f} deg of tilt, the airframe "
                                   f"touches down with {self.tilt_limit_deg:.0f} deg")
-            elif (why := self._go_around_reason(g, t)) is not None:
-                out["go_around"] = why
+            elif (ga := self._go_around_reason(g, t)) is not None:
+                out["go_around"], self._climb_to = ga
             elif g["h"] < desc.final_height_m + d.commit_above_m and (why := self._commit_reason(g, veh)) is not None:
                 out["final_trigger"] = why
         elif state is State.FINAL and g["h"] > d.go_around_final_min_m:
-            out["go_around"] = self._go_around_reason(g, t) or self._final_off_reason(g)
-        elif state is State.GO_AROUND and g["h"] >= d.reapproach_height_m - 0.3 and g["dist"] < g["r_ok"]:
+            if (ga := self._go_around_reason(g, t)) is not None:
+                out["go_around"], self._climb_to = ga
+            elif (why := self._final_off_reason(g)) is not None:  # the deck is still under the vehicle: a balk
+                out["go_around"], self._climb_to = why, d.balk_height_m
+        elif state is State.GO_AROUND and g["h"] >= self._climb_to - 0.3 and g["dist"] < g["r_ok"]:
             out["resume"] = f"at {g['h']:.1f} m, {g['dist']:.2f} m from the deck centre"
         return Verdicts(**out)
 
-    def _go_around_reason(self, g: dict, t: float) -> str | None:
+    def _go_around_reason(self, g: dict, t: float) -> tuple[str, float] | None:
+        """(why, the height to climb to): the deck outran the vehicle or grew uncertain, or no commit came in time."""
         d = self.config.deck
         if g["h"] >= d.go_around_below_m or g["age"] > d.coast_s:
             return None
         rel = math.hypot(*g["v_rel"])
         if g["dist"] > d.go_around_offset_factor * g["r_ok"]:
-            return f"the deck is {g['dist']:.2f} m away at {g['h']:.1f} m"
+            return f"the deck is {g['dist']:.2f} m away at {g['h']:.1f} m", d.reapproach_height_m
         if rel > d.go_around_rel_speed_m_s:
-            return f"the deck moves {rel:.1f} m/s relative to the vehicle"
+            return f"the deck moves {rel:.1f} m/s relative to the vehicle", d.reapproach_height_m
         if g["sigma"] > d.go_around_sigma_m:
-            return f"the deck's position is uncertain ({g['sigma']:.2f} m)"
+            return f"the deck's position is uncertain ({g['sigma']:.2f} m)", d.reapproach_height_m
         if self._low_since is not None and t - self._low_since >= d.commit_wait_s:
-            return f"no safe touchdown predicted for {d.commit_wait_s:g} s"
+            return f"no safe touchdown predicted for {d.commit_wait_s:g} s", d.balk_height_m  # the deck is right there
         return None
 
     def _commit_reason(self, g: dict, veh) -> str | None:
@@ -199,7 +206,9 @@ class DeckLaw:
         self._int_t = t
         if c.ki_per_s3 <= 0.0:
             return 0.0, 0.0
-        if g["age"] <= c.fresh_s and g["dist"] < g["r_ok"]:  # not while closing in: no wind-up on the approach
+        # only close to the centre: overshooting on the approach 0.5-1 m off had wound it up to lean the vehicle
+        # 0.12 m outside a turning deck (and behind it) through the whole descent (paper scenario, tuning seed 1)
+        if g["age"] <= c.fresh_s and g["dist"] < min(g["r_ok"], c.integral_radius_m):
             along, across = ned_to_heading(g["e"][0], g["e"][1], est.heading_rad)
             cap = c.integral_max_m_s2 / c.ki_per_s3
             self._integral = (min(max(self._integral[0] + along * dt, -cap), cap),
@@ -295,9 +304,11 @@ class DeckLaw:
         g = self._g
         if g is None:
             return Steer(0.0, 0.0, -self.config.thrust.climb_rate_m_s)
+        # gently: a go-around at the tilt limit and full thrust, flown on through a link loss, tipped over (faults)
+        lim = min(self.config.grid.max_tilt_deg, g["need"] + self.config.deck.go_around_extra_tilt_deg)
         yaw = self._yaw(g)
-        pitch, roll = self._pursue(g, veh, self.config.grid.max_tilt_deg, yaw)
-        climb = g["h"] < self.config.deck.reapproach_height_m
+        pitch, roll = self._pursue(g, veh, lim, yaw)
+        climb = g["h"] < self._climb_to
         return Steer(pitch, roll, -self.config.thrust.climb_rate_m_s if climb else 0.0, yaw)
 
     def lost(self, t: float, veh) -> Steer | None:

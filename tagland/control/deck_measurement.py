@@ -2,7 +2,13 @@
 
 `VehicleTrack` keeps the autopilot's recent states (`Observation.vehicle_history` and the current
 `Observation.vehicle`, each with `time_s` and `position_ned`, world NED) and interpolates them:
-position and velocity linearly, attitude by the shortest angle. `board_measurement` turns the
+position and velocity linearly, attitude by the shortest angle. The positions are smoothed first
+(`smooth_s`): the autopilot's velocity integrated, pulled towards its position with that time
+constant. An EKF's position wanders by centimetres within a fraction of a second (the simulator's:
+a 0.05 m Gauss-Markov error), and every frame put into the world with it moved the deck by as
+much: at 1 m/s the deck's speed estimate dipped to 0.85 m/s in the last metre (paper scenario,
+tuning seed 1) and the vehicle fell 0.12 m behind before touchdown. The deck and the vehicle are
+both placed in this smoothed frame, so the relative geometry the pilot steers on stays exact. `board_measurement` turns the
 camera <- board pose of a frame captured at time t into a `DeckMeasurement` in world NED:
 
     p_deck = p_vehicle(t) + R_world<-body(t) @ camera_offset_frd + R_world<-camera(t) @ t_board
@@ -67,10 +73,14 @@ def _pose_of(vs: VehicleState) -> Pose | None:
 
 
 class VehicleTrack:
-    """The autopilot's states of the last `keep_s`, in time order, interpolated at any time inside."""
+    """The autopilot's states of the last `keep_s`, in time order, interpolated at any time inside.
 
-    def __init__(self, keep_s: float) -> None:
+    With `smooth_s` > 0 the positions are the autopilot's velocity integrated and pulled towards its
+    position with that time constant, and the velocities are that frame's (see the module docstring)."""
+
+    def __init__(self, keep_s: float, smooth_s: float = 0.0) -> None:
         self.keep = keep_s
+        self.smooth_s = smooth_s
         self.reset()
 
     def reset(self) -> None:
@@ -83,11 +93,22 @@ class VehicleTrack:
             p = _pose_of(vs)
             if p is None or (self._t and p.t <= self._t[-1]):
                 continue  # unknown time, or not newer than what we have
+            p = self._smoothed(p)
             self._t.append(p.t)
             self._poses.append(p)
         cut = bisect.bisect_left(self._t, self._t[-1] - self.keep) if self._t else 0
         if cut:
             del self._t[:cut], self._poses[:cut]
+
+    def _smoothed(self, p: Pose) -> Pose:
+        tau = self.smooth_s
+        last = self._poses[-1] if self._poses else None
+        if tau <= 0.0 or last is None or p.t - last.t > tau:
+            return p  # no smoothing, or a new start from the autopilot's own position
+        dt = p.t - last.t
+        s = last.position_ned + p.velocity_ned * dt
+        s = s + (dt / tau) * (p.position_ned - s)
+        return Pose(p.t, s, p.velocity_ned + (p.position_ned - s) / tau, p.roll, p.pitch, p.yaw)
 
     def arrays(self):
         """(t, position NED (M, 3), roll, pitch, yaw) as arrays, for vectorised interpolation; None if < 2 states."""

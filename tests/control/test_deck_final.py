@@ -60,3 +60,52 @@ def test_meeting_a_moving_rover_matches_its_velocity():
     assert with_it.pitch_deg == pytest.approx(-math.degrees(math.atan(3.0 / 9.81)), abs=0.1)
     # a still point under the vehicle: brake
     assert steer_to((0.0, 0.0), pose, veh, drag, cfg, 8.0).pitch_deg > 0.0
+
+
+def _moving_geometry(h, e=(0.0, 0.0), v_rel=(0.0, 0.0), need=5.0):
+    g = _geometry(h, e=e, v_rel=v_rel, need=need)
+    g["est"] = SimpleNamespace(heading_rad=0.0, covariance=__import__("numpy").zeros((8, 8)), turn_rate_rad_s=0.0,
+                               velocity_ne=(0.0, 0.0), accel_ne=(0.0, 0.0))
+    g["dist"] = math.hypot(*e)
+    return g
+
+
+def test_a_final_approach_that_slides_balks_low_and_an_outrun_deck_goes_around_high():
+    law = DeckLaw(pilot_config("deck", None, None))
+    d, veh = law.config.deck, SimpleNamespace(roll=0.0, pitch=0.0)
+    assert d.balk_height_m < d.reapproach_height_m
+    law._g = _moving_geometry(0.55, v_rel=(0.0, d.final_abort_rel_speed_m_s + 0.1))  # a gust slides it over the deck
+    assert law.verdicts(1.0, State.FINAL, veh).go_around is not None
+    law._g = _moving_geometry(d.balk_height_m + 0.05)
+    assert law.verdicts(1.1, State.GO_AROUND, veh).resume is not None  # the deck is right there: approach again
+    assert law.go_around(1.1, veh).rate_m_s == 0.0
+    law._g = _moving_geometry(1.0, e=(2.0, 0.0))  # the deck ran away: climb to see it
+    assert law.verdicts(2.0, State.TRACK, veh).go_around is not None
+    law._g = _moving_geometry(d.balk_height_m, e=(0.1, 0.0))
+    assert law.verdicts(2.1, State.GO_AROUND, veh).resume is None
+    assert law.go_around(2.1, veh).rate_m_s < 0.0  # climbing (NED: up is negative)
+
+
+def test_a_go_around_leans_little_beyond_what_keeping_pace_needs():
+    law = DeckLaw(pilot_config("deck", None, None))
+    d = law.config.deck
+    law.drag = SimpleNamespace(k=1.0, b=(0.0, 0.0))
+    law._g = _moving_geometry(1.0, e=(5.0, 0.0), need=5.0)  # far off: the law alone would ask for the tilt limit
+    s = law.go_around(1.0, SimpleNamespace(roll=0.0, pitch=0.0))
+    assert math.hypot(s.pitch_deg, s.roll_deg) == pytest.approx(5.0 + d.go_around_extra_tilt_deg, abs=0.01)
+    tracking = law.track(1.0, SimpleNamespace(roll=0.0, pitch=0.0))
+    assert math.hypot(tracking.pitch_deg, tracking.roll_deg) > 5.0 + d.go_around_extra_tilt_deg
+
+
+def test_the_offset_is_integrated_only_close_to_the_deck_centre():
+    law = DeckLaw(pilot_config("deck", None, None))
+    d = law.config.deck
+    far = _moving_geometry(5.0, e=(d.integral_radius_m + 0.4, 0.0))
+    far["r_ok"] = 2.0  # inside the descent gate at 5 m, yet overshooting: no wind-up
+    for k in range(20):
+        law._integrate(far, 0.1 * k)
+    assert law._integral == (0.0, 0.0)
+    near = _moving_geometry(2.0, e=(d.integral_radius_m - 0.1, 0.0))
+    for k in range(20, 40):
+        law._integrate(near, 0.1 * k)
+    assert law._integral[0] > 0.0 and law._integral[1] == 0.0

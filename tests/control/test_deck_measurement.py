@@ -77,3 +77,29 @@ def test_latency_estimated_from_the_vehicle_motion():
 def test_latency_with_jitter_is_its_mean_within_20_ms():
     got = _fly(0.15, 0.02, seed=9)
     assert abs(got - (0.15 + 0.016)) < 0.02  # the mean of |N(0, 0.02)| is 0.016 s
+
+
+def test_smoothed_track_keeps_true_motion_and_drops_the_autopilots_position_jitter():
+    rng = np.random.default_rng(3)
+    raw, smooth = VehicleTrack(30.0), VehicleTrack(30.0, smooth_s=2.0)
+    jitter = 0.0
+    for k in range(500):  # 10 s at 50 Hz, flying north at 2 m/s; the position wanders (Gauss-Markov, 0.05 m)
+        t = 0.02 * k
+        jitter = 0.99 * jitter + 0.14 * 0.05 * rng.normal()
+        s = state(t, n=2.0 * t + jitter, vn=2.0)
+        raw.add([s])
+        smooth.add([s])
+    assert abs(smooth.at(0.0).position_ned[0] - raw.at(0.0).position_ned[0]) < 1e-12  # it starts at the autopilot's
+
+    def steps(track):
+        n = np.array([track.at(5.0 + 0.1 * i).position_ned[0] - 2.0 * (5.0 + 0.1 * i) for i in range(40)])
+        return np.abs(np.diff(n)).mean()
+
+    assert steps(smooth) < 0.3 * steps(raw)  # the jitter between frames 0.1 s apart
+    assert abs(smooth.at(9.0).position_ned[0] - 18.0) < 0.15  # and it stays with the autopilot's frame
+    assert abs(smooth.at(9.0).velocity_ned[0] - 2.0) < 0.1
+    # a jump of the autopilot's position (a GNSS glitch) is followed, not ignored
+    for k in range(500, 1000):
+        t = 0.02 * k
+        smooth.add([state(t, n=2.0 * t + 3.0, vn=2.0)])
+    assert abs(smooth.at(19.9).position_ned[0] - (2.0 * 19.9 + 3.0)) < 0.05
