@@ -55,6 +55,9 @@ class EstimatorConfig(StrictModel):
                                         "time constant, s (0: the autopilot's as they come): the deck's frames "
                                         "are placed with them, and an EKF position that wanders by centimetres "
                                         "within 0.5 s made the deck seem to brake in the last metre.")
+    position_jump_m: float = Field(0.5, gt=0.0, le=100.0, description="... except that a position this far from the "
+                                   "integrated one is a jump (a GNSS glitch), taken at once, m: eased in, a 3 m "
+                                   "glitch looked like the deck moving and the vehicle chased it away (faults).")
     latency: Literal["estimate", "fixed"] = Field(
         "estimate", description="Camera latency: 'estimate' online from the data (frames stamped on arrival), or "
         "'fixed' at latency_s."

@@ -76,11 +76,14 @@ class VehicleTrack:
     """The autopilot's states of the last `keep_s`, in time order, interpolated at any time inside.
 
     With `smooth_s` > 0 the positions are the autopilot's velocity integrated and pulled towards its
-    position with that time constant, and the velocities are that frame's (see the module docstring)."""
+    position with that time constant, and the velocities are that frame's (see the module docstring).
+    A position more than `jump_m` from the integrated one is a jump, not jitter, and is taken at once:
+    eased in over seconds, a 3 m GNSS glitch looked like the deck moving (`faults`, tuning seed 11)."""
 
-    def __init__(self, keep_s: float, smooth_s: float = 0.0) -> None:
+    def __init__(self, keep_s: float, smooth_s: float = 0.0, jump_m: float = 0.5) -> None:
         self.keep = keep_s
         self.smooth_s = smooth_s
+        self.jump_m = jump_m
         self.reset()
 
     def reset(self) -> None:
@@ -107,6 +110,8 @@ class VehicleTrack:
             return p  # no smoothing, or a new start from the autopilot's own position
         dt = p.t - last.t
         s = last.position_ned + p.velocity_ned * dt
+        if float(np.linalg.norm(p.position_ned - s)) > self.jump_m:
+            return p  # a jump (a GNSS glitch, a reset), not jitter: taken at once, as the frames that see it are
         s = s + (dt / tau) * (p.position_ned - s)
         return Pose(p.t, s, p.velocity_ned + (p.position_ned - s) / tau, p.roll, p.pitch, p.yaw)
 

@@ -25,7 +25,7 @@ from tagland.types import Observation, VehicleState
 class DeckTracker:
     def __init__(self, cfg: EstimatorConfig) -> None:
         self.cfg = cfg
-        self.track = VehicleTrack(cfg.history_s, cfg.position_smoothing_s)
+        self.track = VehicleTrack(cfg.history_s, cfg.position_smoothing_s, cfg.position_jump_m)
         self.filter = DeckEstimator(cfg)
         self.latency = LatencyEstimator(cfg)
         self.reset()

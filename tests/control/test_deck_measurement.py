@@ -98,8 +98,6 @@ def test_smoothed_track_keeps_true_motion_and_drops_the_autopilots_position_jitt
     assert steps(smooth) < 0.3 * steps(raw)  # the jitter between frames 0.1 s apart
     assert abs(smooth.at(9.0).position_ned[0] - 18.0) < 0.15  # and it stays with the autopilot's frame
     assert abs(smooth.at(9.0).velocity_ned[0] - 2.0) < 0.1
-    # a jump of the autopilot's position (a GNSS glitch) is followed, not ignored
-    for k in range(500, 1000):
-        t = 0.02 * k
-        smooth.add([state(t, n=2.0 * t + 3.0, vn=2.0)])
-    assert abs(smooth.at(19.9).position_ned[0] - (2.0 * 19.9 + 3.0)) < 0.05
+    # a jump of the autopilot's position (a GNSS glitch) is taken at once, not eased in
+    smooth.add([state(10.0, n=23.0, vn=2.0)])
+    assert smooth.at(10.0).position_ned[0] == 23.0
