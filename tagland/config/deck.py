@@ -145,6 +145,9 @@ class DeckLawConfig(StrictModel):
                                           "this much less than the touchdown tilt: committed at 25 deg of a 27 deg "
                                           "limit in a 3 m/s wind, the vehicle had 2 deg to correct with, fell 0.4 m/s "
                                           "behind the deck and slid off it after contact (realistic, tuning), deg.")
+    commit_margin_wind_m_s2: float = Field(1.0, ge=0.0, le=30.0, description="... that margin only in wind: while "
+                                           "the steady wind's push passes this, m/s^2 (in still air a 3 m/s circle "
+                                           "needs 22-26 deg, steadily, and corrections stay small).")
     commit_max_gust_m_s2: float = Field(3.0, gt=0.0, le=30.0, description="... and only while the push beyond the "
                                         "steady wind's is below this (a gust may change in the final second), m/s^2.")
     commit_max_rel_speed_m_s: float = Field(0.35, gt=0.0, le=30.0, description="... and only while the vehicle "

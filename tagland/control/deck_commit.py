@@ -1,6 +1,6 @@
 """The deck law's commit tests (tagland.control.deck_law): when the final approach may begin, and when it must end.
 
-    commit_reason(g, veh, d, tilt_limit_deg, gust_m_s2) -> why a commit is safe now, or None
+    commit_reason(g, veh, d, tilt_limit_deg, gust_m_s2, wind_m_s2) -> why a commit is safe now, or None
     final_off_reason(g, d)                              -> why a committed approach must go around, or None
 
 `g` is the deck law's geometry of this step (DeckLaw._geometry: the deck relative to the vehicle in
@@ -22,9 +22,11 @@ def touchdown_point(g: dict, d: DeckLawConfig) -> tuple[float, float]:
     return ned_to_heading(pn, pe, g["est"].heading_rad)
 
 
-def commit_reason(g: dict, veh, d: DeckLawConfig, tilt_limit_deg: float, gust_m_s2: float) -> str | None:
-    if g["age"] > d.fresh_s or g["need"] > tilt_limit_deg - d.commit_tilt_margin_deg:
-        return None  # stale, or keeping pace leaves too little tilt to correct with before the touchdown limit
+def commit_reason(g: dict, veh, d: DeckLawConfig, tilt_limit_deg: float, gust_m_s2: float,
+                  wind_m_s2: float = 0.0) -> str | None:
+    margin = d.commit_tilt_margin_deg if wind_m_s2 > d.commit_margin_wind_m_s2 else 0.0
+    if g["age"] > d.fresh_s or g["need"] > tilt_limit_deg - margin:
+        return None  # stale, or (in wind) keeping pace leaves too little tilt to correct with before the limit
     tilt = tilt_deg(veh.roll, veh.pitch)
     if tilt - g["need"] > d.commit_max_tilt_deg:
         return None  # a gust (or a correction) leans it beyond what keeping pace needs: wait for a lull

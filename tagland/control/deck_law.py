@@ -182,7 +182,7 @@ class DeckLaw:
         return None
 
     def _commit_reason(self, g: dict, veh) -> str | None:
-        return commit_reason(g, veh, self.config.deck, self.tilt_limit_deg, self._gust())
+        return commit_reason(g, veh, self.config.deck, self.tilt_limit_deg, self._gust(), math.hypot(*self.drag.b[:2]))
 
     def _final_off_reason(self, g: dict) -> str | None:
         return final_off_reason(g, self.config.deck)

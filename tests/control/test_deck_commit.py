@@ -52,9 +52,12 @@ def test_no_commit_far_along_the_deck_nor_on_a_stale_or_steep_deck():
     assert law._commit_reason(_g(e=(along * math.cos(heading), along * math.sin(heading))), _veh()) is None
     assert law._commit_reason(_g(age=5.0), _veh()) is None
     assert law._commit_reason(_g(need=law.tilt_limit_deg + 1), _veh()) is None
-    lim = law.tilt_limit_deg - law.config.deck.commit_tilt_margin_deg  # room left to correct with
+    lim = law.tilt_limit_deg - law.config.deck.commit_tilt_margin_deg  # in wind: room left to correct with
+    law.drag.b = (law.config.deck.commit_margin_wind_m_s2 + 1.0, 0.0)
     assert law._commit_reason(_g(need=lim + 1), _veh(pitch_deg=-lim - 1)) is None
     assert law._commit_reason(_g(need=lim - 1), _veh(pitch_deg=-lim + 1)) is not None
+    law.drag.b = (0.0, 0.0)  # in still air the lean is steady: up to the limit
+    assert law._commit_reason(_g(need=lim + 1), _veh(pitch_deg=-lim - 1)) is not None
     # closing slowly on a point 0.2 m ahead, the touchdown (the descent still to go, 0.9 s on) is predicted near the
     # centre; drifting away from it, off the commit radius; closing fast, the skids would meet a deck sliding under
     # them; and a point outside the radius now is not committed to, however fast it is closed on
