@@ -154,11 +154,10 @@ class FlightLog:
         Every record logs one message on each channel. The pilot's status and the setpoint change
         at the pilot's rate, not the telemetry's: their JSON is encoded once per change (status,
         observation and setpoint are immutable, so they are compared by identity)."""
-        from foxglove.messages import FrameTransforms
-
         t, ns = rec.t, _ns(rec.t)
         self._slow(t)
-        self.tf.log(FrameTransforms(transforms=fm.flight_transforms(rec, self.camera_offset_frd)), log_time=ns)
+        transforms = fm.flight_transforms(rec, self.camera_offset_frd)
+        self.tf.log(fm.messages().FrameTransforms(transforms=transforms), log_time=ns)
         st, obs = rec.status, rec.observation
         if st is not None:
             if self._pilot_json is None or self._pilot_json[0] is not st or self._pilot_json[1] is not obs:
@@ -181,13 +180,11 @@ class FlightLog:
         self.frames += 1
 
     def _slow(self, t: float) -> None:
-        from foxglove.messages import FrameTransforms
-
         if self._slow_t is not None and t - self._slow_t < SLOW_PERIOD_S and t >= self._slow_t:
             return
         self._slow_t = t
         ns = _ns(t)
-        self.tf_static.log(FrameTransforms(transforms=fm.static_transforms(t)), log_time=ns)
+        self.tf_static.log(fm.messages().FrameTransforms(transforms=fm.static_transforms(t)), log_time=ns)
         self.calibration.log(fm.camera_calibration(t, self.camera), log_time=ns)
         self.scene.log(fm.scene(t, self.board), log_time=ns)
 

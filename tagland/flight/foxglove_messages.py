@@ -21,23 +21,29 @@ WORLD, MAP, VEHICLE, DECK, CAMERA = "world", "map", "vehicle", "deck", "camera"
 R_MAP_FROM_WORLD = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
 
 
-def ts(t: float):
-    from foxglove.messages import Timestamp
+@functools.cache
+def messages():
+    """`foxglove.messages`, imported on first use (a run without a flight log never loads the SDK) and
+    then held: a `from ... import` in each builder cost ~20 us a telemetry row."""
+    import foxglove.messages
 
+    return foxglove.messages
+
+
+def ts(t: float):
     t = max(0.0, float(t))
     sec = int(math.floor(t))
-    return Timestamp(sec, min(999_999_999, int(round((t - sec) * 1e9))))
+    return messages().Timestamp(sec, min(999_999_999, int(round((t - sec) * 1e9))))
 
 
 def transform(stamp, parent: str, child: str, translation, R):
     """One FrameTransform at `stamp` (a foxglove Timestamp: one per instant, shared by its transforms);
     R: the child's axes in the parent (3x3)."""
-    from foxglove.messages import FrameTransform, Quaternion, Vector3
-
+    M = messages()
     x, y, z = translation.tolist() if isinstance(translation, np.ndarray) else (float(v) for v in translation)
     qx, qy, qz, qw = quaternion_xyzw(R)
-    return FrameTransform(timestamp=stamp, parent_frame_id=parent, child_frame_id=child,
-                          translation=Vector3(x=x, y=y, z=z), rotation=Quaternion(x=qx, y=qy, z=qz, w=qw))
+    return M.FrameTransform(timestamp=stamp, parent_frame_id=parent, child_frame_id=child,
+                            translation=M.Vector3(x=x, y=y, z=z), rotation=M.Quaternion(x=qx, y=qy, z=qz, w=qw))
 
 
 def static_transforms(t: float) -> list:
@@ -67,12 +73,11 @@ def flight_transforms(rec, camera_offset_frd) -> list:
 
 def compressed_image(t: float, gray: np.ndarray, quality: int):
     import cv2
-    from foxglove.messages import CompressedImage
 
     ok, buf = cv2.imencode(".jpg", gray, [cv2.IMWRITE_JPEG_QUALITY, int(quality)])
     if not ok:
         raise RuntimeError("JPEG encoding failed")
-    return CompressedImage(timestamp=ts(t), frame_id=CAMERA, data=buf.tobytes(), format="jpeg")
+    return messages().CompressedImage(timestamp=ts(t), frame_id=CAMERA, data=buf.tobytes(), format="jpeg")
 
 
 def camera_calibration(t: float, camera):
@@ -86,9 +91,7 @@ def camera_calibration(t: float, camera):
 
 
 def _color(r, g, b, a=1.0):
-    from foxglove.messages import Color
-
-    return Color(r=r, g=g, b=b, a=a)
+    return messages().Color(r=r, g=g, b=b, a=a)
 
 
 @functools.lru_cache(maxsize=4)

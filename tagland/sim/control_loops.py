@@ -104,24 +104,26 @@ class AttitudeRateLoop:
         m20 = a02 * b00 + a12 * b10 + a22 * b20
         m21 = a02 * b01 + a12 * b11 + a22 * b21
         e = (0.5 * (m21 - m12), 0.5 * (m02 - m20), 0.5 * (m10 - m01))
-        w = omega
         integ = self.integ
         alpha = [0.0, 0.0, 0.0]
-        for i in range(3):
-            lim = self.rate_max[i]
-            rs = -c.att_p[i] * e[i]
+        att_p, rate_p, rate_i, i_lim, i_dt = c.att_p, c.rate_p, c.rate_i, c.rate_i_lim, self.dt
+        for i, (lim, wi) in enumerate(zip(self.rate_max, omega)):
+            rs = -att_p[i] * e[i]
             rs = lim if rs > lim else (-lim if rs < -lim else rs)
-            err = rs - w[i]
+            err = rs - wi
             if landed:
                 integ[i] = 0.0
             else:
-                v = integ[i] + c.rate_i[i] * err * self.dt
-                integ[i] = c.rate_i_lim if v > c.rate_i_lim else (-c.rate_i_lim if v < -c.rate_i_lim else v)
-            alpha[i] = c.rate_p[i] * err + integ[i]
-        J = self.J
-        jw = [J[i][0] * w[0] + J[i][1] * w[1] + J[i][2] * w[2] for i in range(3)]
-        ja = [J[i][0] * alpha[0] + J[i][1] * alpha[1] + J[i][2] * alpha[2] for i in range(3)]
-        return (ja[0] + w[1] * jw[2] - w[2] * jw[1], ja[1] + w[2] * jw[0] - w[0] * jw[2], ja[2] + w[0] * jw[1] - w[1] * jw[0])
+                v = integ[i] + rate_i[i] * err * i_dt
+                integ[i] = i_lim if v > i_lim else (-i_lim if v < -i_lim else v)
+            alpha[i] = rate_p[i] * err + integ[i]
+        (j00, j01, j02), (j10, j11, j12), (j20, j21, j22) = self.J
+        w0, w1, w2 = omega
+        a0, a1, a2 = alpha
+        jw0, jw1, jw2 = j00 * w0 + j01 * w1 + j02 * w2, j10 * w0 + j11 * w1 + j12 * w2, j20 * w0 + j21 * w1 + j22 * w2
+        return (j00 * a0 + j01 * a1 + j02 * a2 + w1 * jw2 - w2 * jw1,
+                j10 * a0 + j11 * a1 + j12 * a2 + w2 * jw0 - w0 * jw2,
+                j20 * a0 + j21 * a1 + j22 * a2 + w0 * jw1 - w1 * jw0)
 
 
 class Allocation:

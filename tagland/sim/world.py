@@ -222,7 +222,7 @@ class SimWorld:
         p = self.p
         if self.autopilot.armed:
             wmax, w0 = p.max_rot_velocity, p.idle_rot_velocity
-            self._w_ref = [min(ui * wmax + w0, wmax) for ui in u]
+            self._w_ref = [wmax if wmax < (w := ui * wmax + w0) else w for ui in u]  # min(), NaN kept
         else:
             self._w_ref = _STOPPED
 
@@ -256,14 +256,15 @@ class SimWorld:
             uy = vy + (wz * px - wx * pz)
             uz = vz + (wx * py - wy * px)
             f = kf * w * w
-            sc = 1.0 - abs(uz) / v0
+            sc = 1.0 - (uz if uz >= 0.0 else -uz) / v0
             Fz = f * (0.0 if sc < 0.0 else (1.0 if sc > 1.0 else sc))
-            Fx, Fy = -w * cd * ux, -w * cd * uy
+            drag, roll = -w * cd, w * mu  # per unit of in-plane air velocity
+            Fx, Fy = drag * ux, drag * uy
             fx += Fx
             fy += Fy
             fz += Fz
-            tx += py * Fz - pz * Fy - w * mu * ux
-            ty += pz * Fx - px * Fz - w * mu * uy
+            tx += py * Fz - pz * Fy - roll * ux
+            ty += pz * Fx - px * Fz - roll * uy
             tz += px * Fy - py * Fx - di * f * km
         k = self._frame_drag * math.sqrt(vx * vx + vy * vy + vz * vz)
         fx -= k * vx
