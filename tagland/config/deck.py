@@ -186,6 +186,11 @@ class DeckLawConfig(StrictModel):
                                     "by at most this (the tilt is sent in the setpoint's frame), deg.")
     chase_s: float = Field(15.0, ge=0.0, le=300.0, description="A lost deck is chased along its prediction this "
                            "long (after coast and the lost grace) before the search pattern, s.")
+    chase_speed_sigma_m_s: float = Field(0.3, gt=0.0, le=10.0, description="The chase leads the last fix by at "
+                                         "most the speed the estimate was last this sure of (its sigma), m/s: after a "
+                                         "GNSS glitch a restarted track's 2.9 m/s for a 1 m/s deck led the vehicle 45 m "
+                                         "away (faults, tuning); it ends once the prediction's 2 sigma passes the "
+                                         "camera footprint's half width at the search altitude.")
     search_pattern: bool = Field(True, description="Without a target: fly an expanding square (else HOLD).")
     search_radius_m: float = Field(40.0, gt=0.0, le=1000.0, description="The pattern stays within this of its start.")
     search_speed_m_s: float = Field(4.0, gt=0.0, le=20.0, description="Search ground speed, m/s.")

@@ -30,8 +30,9 @@ sigmas lies within r = gate_radius + gate_radius_per_m x h, none beyond 2 r. Ver
   slid) it balks instead, climbing only to `balk_height_m`;
 - decline when keeping pace asks for more than the touchdown tilt for `decline_after_s` (meanwhile
   it holds at least `decline_hold_m` up): an abort, never a crash.
-Search without a target: chase the deck's prediction for `chase_s` (a rover that drove out of view),
-then an expanding square from there whose legs are the camera footprint apart (tagland.control.search). Pure: only the Observation is used.
+Search without a target: chase the deck's prediction for `chase_s` (a rover that drove out of view), bounded
+by what the estimate was sure of (tagland.control.deck_chase), then an expanding square from where the
+chase ended whose legs are the camera footprint apart (tagland.control.search). Pure: only the Observation is used.
 """
 
 from __future__ import annotations
@@ -42,6 +43,7 @@ import numpy as np
 
 from tagland.config.pilot import PilotConfig
 from tagland.control.airframe import touchdown_tilt_limit_deg
+from tagland.control.deck_chase import DeckChase
 from tagland.control.deck_commit import commit_reason, final_off_reason
 from tagland.control.deck_tracker import DeckTracker
 from tagland.control.disturbance import DisturbanceObserver
@@ -59,6 +61,7 @@ class DeckLaw:
         self.drag = DragFit(cfg.pursuit)
         self.gust = DisturbanceObserver(cfg.deck.gust_tau_s, cfg.pursuit.wind_max_m_s2)
         self.search_pattern = SearchPattern(cfg)
+        self.chase = DeckChase(cfg.deck.chase_speed_sigma_m_s)
         self.tilt_limit_deg = touchdown_tilt_limit_deg(cfg.airframe)
         self.reset()
 
@@ -67,6 +70,7 @@ class DeckLaw:
         self.drag.reset()
         self.gust.reset()
         self.search_pattern.reset()
+        self.chase.reset()
         self._t = 0.0
         self._g: dict | None = None  # the geometry of this step (see _geometry)
         self._pw: float | None = None
@@ -106,6 +110,8 @@ class DeckLaw:
                 best = max(dets, key=lambda d: float(d.pixel_width))
                 self._pw, self._tag = float(best.pixel_width), best.tag_id
         self._g = self._geometry(t)
+        if self._g is not None:
+            self.chase.note(self._g["est"], self._g["age"] <= self.config.deck.fresh_s, t)
 
     def contact_height(self) -> tuple[float, float] | None:
         g = self._g
@@ -194,7 +200,8 @@ class DeckLaw:
         if state is State.TRACK and before is State.SEARCH:
             self._integral, self._int_t = (0.0, 0.0), None  # a new acquisition
         if state is State.SEARCH:
-            self.search_pattern.restart(self.tracker.track.newest)
+            newest = self.tracker.track.newest
+            self.search_pattern.restart(None if newest is None else newest.position_ned)
 
     # ---- steering --------------------------------------------------------------------------
 
@@ -326,21 +333,25 @@ class DeckLaw:
         c = self.config
         g = self._g
         moving = (0.0, 0.0)  # the target's velocity: a deck predicted or reported on the move is met, not trailed
+        alt = c.mission.takeoff_altitude_m
+        chase = None
         if g is not None and g["age"] <= c.deck.coast_s + c.mission.lost_grace_s + c.deck.chase_s:
-            target, moving = g["est"].position_ned[:2], g["est"].velocity_ne  # where the deck should be: chase it first
-            self._chasing = True
-        elif g is not None and self.tracker.hint_age(t) <= c.deck.hint_fresh_s:
+            chase = self.chase.target(g["est"], t, self.search_pattern.footprint_half_m(alt, self._focal, self._size))
+        if g is not None and self.tracker.hint_age(t) <= c.deck.hint_fresh_s:
             target, moving = g["est"].position_ned[:2], g["est"].velocity_ne  # the rover reports where it is
+        elif chase is not None:
+            target, moving = chase  # where the deck should be: chase it first
+            self._chasing = True
         elif c.deck.search_pattern:
             if self._chasing:  # the chase found nothing: the square starts where the deck should have been
-                self.search_pattern.restart(None)
+                self.search_pattern.restart(self.chase.last_target)
                 self._chasing = False
-            target = self.search_pattern.waypoint(pose, c.mission.takeoff_altitude_m, self._focal, self._size)
+            target = self.search_pattern.waypoint(pose, alt, self._focal, self._size)
         else:
             return None
         if target is None:
             return None
-        return steer_to(target, pose, veh, self.drag, c, c.mission.takeoff_altitude_m, moving)
+        return steer_to(target, pose, veh, self.drag, c, alt, moving)
 
     def home(self, t: float, veh):
         pose = self.tracker.vehicle_now(t)

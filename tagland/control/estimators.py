@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 
 _MAX_GAP_S = 0.5
+_TICK_SLACK_S = 1e-6  # s: a duration counted in ticks is met when float rounding leaves it a hair short
 
 
 class RelativeVelocity:
@@ -81,7 +82,9 @@ class DeckContact:
             return None
         self._slow_since = t if self._slow_since is None else self._slow_since
         low = self.height_m is not None and self.height_m < self.limit
-        if self._descending and low and t - self._slow_since >= self.confirm:
+        # the pilot's ticks are 0.1 s apart in floats: 19.7 - 19.6 < 0.1 made a one-tick confirmation take two,
+        # and the law pushed on with 20-40 % thrust for another 0.1 s with the skids on the deck (wind, tuning)
+        if self._descending and low and t - self._slow_since >= self.confirm - _TICK_SLACK_S:
             return (f"descending {vz:.2f} m/s < {self.fraction:g} x {rate:g} m/s for {self.confirm:g} s "
                     f"at {self.height_m:.2f} m")
         return None

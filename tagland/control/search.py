@@ -37,14 +37,19 @@ class SearchPattern:
         self._points: list[np.ndarray] = []
         self._k = 0
 
-    def restart(self, pose) -> None:
-        self._centre = None if pose is None else pose.position_ned[:2].copy()
+    def restart(self, centre_ne) -> None:
+        """The next pattern starts at centre_ne (world NE), or where the vehicle is when it starts (None)."""
+        self._centre = None if centre_ne is None else np.array(centre_ne, dtype=float)[:2].copy()
         self._points, self._k = [], 0
 
-    def spacing_m(self, altitude_m: float, focal_px: float | None, size: tuple[int, int]) -> float:
+    @staticmethod
+    def footprint_half_m(altitude_m: float, focal_px: float | None, size: tuple[int, int]) -> float:
+        """Half the short side of the camera's footprint on the ground from altitude_m, m."""
         f = focal_px if focal_px else 205.46  # the default camera
-        half = 0.5 * min(size) / f  # tan of the half field of view across the short side
-        return max(self.cfg.deck.search_overlap * 2.0 * altitude_m * half, 1.0)
+        return altitude_m * 0.5 * min(size) / f  # the altitude x tan of the half field of view
+
+    def spacing_m(self, altitude_m: float, focal_px: float | None, size: tuple[int, int]) -> float:
+        return max(self.cfg.deck.search_overlap * 2.0 * self.footprint_half_m(altitude_m, focal_px, size), 1.0)
 
     def waypoint(self, pose, altitude_m: float, focal_px: float | None, size: tuple[int, int]):
         if self._centre is None:

@@ -63,7 +63,7 @@ class TouchdownGuard:
         self.contact_since: float | None = None
         self.landed_since: float | None = None
         self.land_since: float | None = None
-        self._max_vz = self._max_tilt = self._min_speed = 0.0
+        self._max_vz = self._max_tilt = self._min_speed = self._max_speed = 0.0
         self.actions: list[tuple[float, GuardAction]] = []
 
     def update(self, t: float, pilot_state: str, v: VehicleState) -> GuardAction | None:
@@ -85,19 +85,22 @@ class TouchdownGuard:
             self.contact_since = None
             return None
         if self.contact_since is None:
-            self.contact_since, self._max_vz, self._max_tilt, self._min_speed = t, 0.0, 0.0, math.inf
+            self.contact_since, self._max_vz, self._max_tilt = t, 0.0, 0.0
+            self._min_speed, self._max_speed = math.inf, 0.0
         self._max_vz, self._max_tilt = max(self._max_vz, abs(vd)), max(self._max_tilt, tilt)
-        self._min_speed = min(self._min_speed, speed)
+        self._min_speed, self._max_speed = min(self._min_speed, speed), max(self._max_speed, speed)
         held = t - self.contact_since
         evidence = (f"gear in contact {held:.1f} s (|vz| <= {self._max_vz:.2f} m/s, tilt <= {self._max_tilt:.1f} deg, "
                     f"ground speed >= {self._min_speed:.2f} m/s)")
         if self._min_speed > lim.xy_vel_max and held >= lim.contact_s:
             return self._act(t, "force_disarm", f"{evidence}: above LNDMC_XY_VEL_MAX {lim.xy_vel_max:g} m/s PX4 "
                                                 "never detects landing; force-disarmed")
-        if self.land_since is None and held >= lim.land_after_s and self._min_speed > lim.land_max_speed:
+        # slow throughout, not only at some moment: a car that set off from a stop under the vehicle (0.15 -> 3 m/s,
+        # `city`, tuning) was handed to LAND, which held the vehicle against it until it slid off the deck
+        if self.land_since is None and held >= lim.land_after_s and self._max_speed > lim.land_max_speed:
             return self._act(t, "force_disarm", f"{evidence}, PX4 not landed after {held:.1f} s on a deck moving "
-                                                f"faster than {lim.land_max_speed:g} m/s (LAND would hold position "
-                                                "against it): force-disarmed")
+                                                f"faster than {lim.land_max_speed:g} m/s (up to {self._max_speed:.2f}; "
+                                                "LAND would hold position against it): force-disarmed")
         if self.land_since is None and held >= lim.land_after_s:
             self.land_since = t
             return self._act(t, "land", f"{evidence}, PX4 not landed after {held:.1f} s: hand over to LAND")

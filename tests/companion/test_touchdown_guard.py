@@ -79,6 +79,15 @@ def test_a_speed_dip_in_the_window_is_not_a_fast_deck():
     assert all(a is None for _, a in acts)
 
 
+def test_a_deck_that_sets_off_from_a_stop_is_force_disarmed_not_handed_to_land():
+    g = TouchdownGuard(GuardLimits(land_after_s=3.0, land_max_speed=0.5))
+    acts = _run(g, 1.0, speed=0.15) + _run(g, 2.5, t0=1.0, speed=1.2)  # slow at contact, 1.2 m/s at 3 s
+    assert "land" not in {a for _, a in acts}
+    first = next(t for t, a in acts if a)
+    assert dict(acts)[first] == "force_disarm" and 3.0 <= first <= 3.2
+    assert "up to 1.20" in g.actions[-1][1].reason
+
+
 class _TouchedDown:
     """A pilot already in TOUCHDOWN, commanding level attitude at minimum thrust."""
 

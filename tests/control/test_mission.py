@@ -311,3 +311,14 @@ def test_reset_starts_over():
     p.reset()
     assert p.status.state == "init" and p.status.transitions == ()
     assert p.step(Observation(vehicle=GROUND), 0.0) == TakeoffSetpoint(8.0)
+
+
+def test_a_one_tick_contact_confirmation_takes_one_tick_on_float_times():
+    from tagland.control.estimators import DeckContact
+
+    c = DeckContact(0.5, 0.3, 0.1)
+    c.observe(0.3, 19.4)
+    assert c.update(19.5, 0.86, 1.0, True) is None  # descending at the commanded rate
+    assert c.update(19.6, 0.09, 1.0, True) is None  # the skids meet the deck: slow, first tick
+    assert 19.7 - 19.6 < 0.1  # the pilot's float ticks
+    assert c.update(19.7, 0.04, 1.0, True) is not None  # confirmed on the next tick, not the one after
