@@ -11,9 +11,12 @@ for each stage (exclusive: a stage's calls into another stage count there):
 - observe: detections -> observation (board pose, deck estimate);
 - pilot: `Pilot.step` and the setpoint handed to the autopilot;
 - telemetry: the ground truth the telemetry rows and the outcome judge read, the rows, the judge;
+- flight_log: flight.mcap (its messages each telemetry row, the JPEG of each frame it keeps, the file);
+- setup: the MuJoCo model and world, the renderer (ground and board textures), the detectors;
 - video: the Figure 4 overlay, the H.264 encoder (its own threads included: `helper_threads`);
 - files: telemetry.csv and the figures, written once at the end;
-- other: the rest (the runner's loop, frame bookkeeping, start-up: model, renderer, detectors).
+- other: the rest (the runner's loop, the frame clock and camera poses, the world's effects, the
+  autopilot state each 50 Hz history entry, and the imports `simulate` makes on its first flight).
 
 It reports; it asserts nothing. Compare machines with `tagland bench vision`.
 """
@@ -39,6 +42,13 @@ STAGES = {
     "tagland.sim.world:SimWorld.truth": "telemetry",
     "tagland.flight.core:FlightCore.record": "telemetry",
     "tagland.sim.outcome:Judge.update": "telemetry",
+    "tagland.flight.flight_log:FlightLog.record": "flight_log",
+    "tagland.flight.flight_log:FlightLog.frame": "flight_log",
+    "tagland.flight.flight_log:FlightLog.__init__": "flight_log",
+    "tagland.flight.flight_log:FlightLog.close": "flight_log",
+    "tagland.sim.world:SimWorld.__init__": "setup",
+    "tagland.sim.world:SimWorld.build_renderer": "setup",
+    "tagland.sim.runner:_make_detector": "setup",
     "tagland.vision.overlay:draw_overlay": "video",
     "tagland.sim.video:VideoWriter.write": "video",
     "tagland.sim.video:VideoWriter.close": "video",
@@ -46,7 +56,8 @@ STAGES = {
     "tagland.flight.figures:write_figures": "files",
     "tagland.flight.summary:write_summary": "files",
 }
-ORDER = ("physics", "flight_controller", "render", "detect", "observe", "pilot", "telemetry", "video", "files", "other")
+ORDER = ("physics", "flight_controller", "render", "detect", "observe", "pilot", "telemetry", "flight_log", "setup",
+         "video", "files", "other")
 
 
 def measure(seconds: float, video: bool, seed: int = 1) -> dict:
@@ -81,7 +92,7 @@ def sim(
     as_json: bool = typer.Option(False, "--json", help="Print the numbers as JSON."),
 ) -> None:
     """CPU ms per simulated second for each stage (physics, flight controller, render, detect,
-    observe, pilot, telemetry, video, files, other), without and with the video."""
+    observe, pilot, telemetry, flight log, setup, video, files, other), without and with the video."""
     import cv2
 
     from tagland import __version__

@@ -48,7 +48,9 @@ def test_bench_sim_reports_every_stage_for_both_runs(capsys):
     for run in out["runs"]:
         assert run["unmatched"] == []  # every stage's functions still exist under these names
         assert set(run["stages_ms_per_sim_s"]) == {"physics", "flight_controller", "render", "detect", "observe",
-                                                  "pilot", "telemetry", "video", "files", "other"}
+                                                  "pilot", "telemetry", "flight_log", "setup", "video", "files",
+                                                  "other"}
+        assert run["stages_ms_per_sim_s"]["flight_log"] > 0 and run["stages_ms_per_sim_s"]["setup"] > 0
         assert run["sim_time_s"] == 1.0 and run["stages_ms_per_sim_s"]["physics"] > 0
         assert sum(run["stages_ms_per_sim_s"].values()) <= run["cpu_ms_per_sim_s"] + 0.1
     assert no_video["stages_ms_per_sim_s"]["video"] == 0 and video["stages_ms_per_sim_s"]["video"] > 0
