@@ -17,6 +17,7 @@ with lens distortion gets the pinhole image remapped through its distortion (one
 
 from __future__ import annotations
 
+import functools
 import os
 from dataclasses import dataclass
 import tempfile
@@ -128,6 +129,14 @@ def _mips(top: np.ndarray, top_ppm: float, max_ppm: float, min_ppm: float) -> li
     return levels
 
 
+@functools.lru_cache(maxsize=4)
+def _board_levels(board: Board) -> list[tuple[float, np.ndarray]]:
+    """The board texture's mip levels (~40 ms to build), the same under every ground: a batch worker
+    builds a renderer for each ground pattern it meets. Read only (the warps' source)."""
+    top = board_texture(board, BOARD_TOP_PX_PER_M)
+    return _mips(top, BOARD_TOP_PX_PER_M, BOARD_MAX_LEVEL_PX_PER_M, BOARD_MIN_LEVEL_PX_PER_M)
+
+
 def _pick(levels: list[tuple[float, np.ndarray]], needed_ppm: float) -> tuple[float, np.ndarray]:
     """The smallest level still at least as fine as the image samples it (levels big -> small)."""
     best = levels[0]
@@ -151,8 +160,7 @@ class PlanarRenderer:
         # each level is stored as 3 x 3 tiles: shifted by whole tiles, the view stays inside the
         # texture, so warpPerspective keeps to its fast in-bounds path (BORDER_WRAP only as fallback)
         self._ground = [(ppm, np.tile(t, (3, 3))) for ppm, t in _mips(g, GROUND_PX_PER_M, GROUND_PX_PER_M, 1.0)]
-        top = board_texture(board, BOARD_TOP_PX_PER_M)
-        self._board = _mips(top, BOARD_TOP_PX_PER_M, BOARD_MAX_LEVEL_PX_PER_M, BOARD_MIN_LEVEL_PX_PER_M)
+        self._board = _board_levels(board)
         self._cards: dict[tuple[int, float], tuple[Board, list]] = {}  # decoy card textures
         W, H = self._pin.width, self._pin.height
         self._img_corners = np.array([[-0.5, -0.5, 1], [W - 0.5, -0.5, 1], [W - 0.5, H - 0.5, 1], [-0.5, H - 0.5, 1]]).T

@@ -74,10 +74,11 @@ def _check_takeoff_clearance(path, start_north: float, start_east: float) -> Non
                         f"{TAKEOFF_CLEAR_S:g} s); start the rover farther away (rover_radius, rover_phase_deg) or the vehicle elsewhere")
 
 
-@functools.lru_cache(maxsize=4)
+@functools.lru_cache(maxsize=GROUND_PATTERNS)
 def _renderer(ground_seed: int):
     """Planar renderer of the default camera and board; building its ground texture takes ~0.5 s,
-    so a process running many flights (Monte Carlo) reuses it. Rendering itself is stateless."""
+    so a process running many flights (Monte Carlo) reuses it: one for each ground pattern (~13 MB
+    each; with fewer, a batch's consecutive seeds rebuilt one every trial). Rendering is stateless."""
     from tagland.sim.render import PlanarRenderer
     from tagland.vision.board import default_board
     from tagland.vision.camera import default_camera
