@@ -81,3 +81,21 @@ def test_the_square_starts_where_it_is_told_and_its_spacing_is_the_footprints():
 
     first = sq.waypoint(_Pose(), 8.0, 205.46, (640, 480))
     assert np.allclose(first, (30.0 + sq.spacing_m(8.0, 205.46, (640, 480)), -4.0))  # the first leg, north
+
+
+def test_the_deck_law_starts_the_square_where_the_chase_ended_not_where_the_vehicle_is():
+    from types import SimpleNamespace
+
+    from tagland.control.deck_law import DeckLaw
+    from tagland.types import FlightMode, Observation, VehicleState
+
+    law = DeckLaw(pilot_config("deck", None, None))
+    veh = VehicleState(roll=0.0, pitch=0.0, yaw=0.0, velocity_ned=(0.0, 0.0, 0.0), altitude_m=8.0, armed=True,
+                       landed=False, mode=FlightMode.OFFBOARD, position_ned=(-40.0, 0.0, -8.0), time_s=50.0)
+    law.observe(Observation(vehicle=veh, capture_time=50.0), 50.0, SimpleNamespace(vn=0.0, ve=0.0, roll=0.0,
+                pitch=0.0, yaw=0.0), None, None)
+    law._chasing, law.chase.last_target = True, np.array([6.0, -3.0])  # a chase that found nothing, 46 m away
+    law._g = None  # nothing left to chase
+    steer = law.search(50.0, SimpleNamespace(altitude_m=8.0, vn=0.0, ve=0.0))
+    assert steer is not None and steer.pitch_deg < -5.0  # nose down: flying north, back towards (6, -3)
+    assert np.allclose(law.search_pattern._centre, (6.0, -3.0))
