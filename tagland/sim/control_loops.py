@@ -4,8 +4,8 @@
   (MPC_TILTMAX_AIR), -> attitude setpoint about the yaw setpoint and collective thrust;
 - `AttitudeRateLoop`: mc_att_control's P on the rotation error, rate-limited, then mc_rate_control's
   PI in physical units, -> body torque;
-- `Allocation`: least-squares inverse of the rotor effectiveness matrix, desaturated by shifting
-  collective thrust, -> motor commands 0..1.
+- `Allocation`: least-squares inverse of the rotor effectiveness matrix, desaturated as PX4's
+  control_allocator does with MC_AIRMODE 0 (its default), -> motor commands 0..1.
 
 Plain floats throughout: these run at 250 Hz (the attitude and rate loops) and 83 Hz (velocity), on
 3-vectors, where numpy's per-call cost was most of the controller's time. Rotations are 9-tuples,
@@ -127,30 +127,76 @@ class AttitudeRateLoop:
 
 
 class Allocation:
-    """[collective force, tx, ty, tz] (FRD) -> six motor commands 0..1, through the motor law w = sqrt(f / kf)."""
+    """[collective force, tx, ty, tz] (FRD) -> six motor commands 0..1, through the motor law w = sqrt(f / kf).
+
+    Saturation is handled as PX4's ControlAllocationSequentialDesaturation::mixAirmodeDisabled
+    (MC_AIRMODE 0, PX4's default), on rotor forces in [0, max_rotor_thrust]: roll and pitch are mixed
+    with the collective; the collective may only be reduced to unsaturate (never raised); then the
+    roll and then the pitch demand are scaled back until the rotors fit; yaw is added last, with 15 %
+    headroom above the maximum, and the collective is reduced again if needed. So at zero thrust (on
+    the ground, or cut at touchdown) a torque demand spins no rotor up: it is scaled to what fits,
+    about nothing. (Shifting the collective up to make room for torque, as this did before, is
+    PX4's airmode, which it leaves off: the vehicle then pushed itself about on its skids.)
+    PX4 skips rotors whose share of an axis is below 0.2 of its normalised mix; here below 0.2 of
+    that column's largest share.
+    """
 
     def __init__(self, params, rotor_frd: np.ndarray) -> None:
         dirs = np.array(params.rotor_dir, dtype=float)
         A = np.vstack([np.ones(6), -rotor_frd[:, 1], rotor_frd[:, 0], dirs * params.moment_constant])
         self.matrix = np.linalg.pinv(A)  # 6x4: [F, tx, ty, tz] -> rotor thrusts
-        self._rows = self.matrix.tolist()
+        self.effectiveness = A  # 4x6: rotor thrusts -> [F, tx, ty, tz]
+        self._cols = [tuple(float(v) for v in self.matrix[:, k]) for k in range(4)]  # F, tx, ty, tz
+        self._weak = [0.2 * max(abs(v) for v in col) for col in self._cols]
         self.p = params
         self.f_max = params.max_rotor_thrust
 
+    def _gain(self, f: list[float], axis: int, f_max: float) -> float:
+        """computeDesaturationGain: the step along column `axis` that best unsaturates f."""
+        k_min = k_max = 0.0
+        weak = self._weak[axis]
+        for fi, vi in zip(f, self._cols[axis]):
+            if abs(vi) < weak:
+                continue
+            if fi < 0.0:
+                k = -fi / vi
+            elif fi > f_max:
+                k = (f_max - fi) / vi
+            else:
+                continue
+            k_min, k_max = min(k_min, k), max(k_max, k)
+        return k_min + k_max
+
+    def _desaturate(self, f: list[float], axis: int, f_max: float, reduce_only: bool = False) -> list[float]:
+        """desaturateActuators: a full step, then half of the remaining one (as PX4 does)."""
+        g = self._gain(f, axis, f_max)
+        if reduce_only and g > 0.0:  # the collective column is positive: g > 0 would raise thrust
+            return f
+        col = self._cols[axis]
+        f = [fi + g * vi for fi, vi in zip(f, col)]
+        g = 0.5 * self._gain(f, axis, f_max)
+        return [fi + g * vi for fi, vi in zip(f, col)] if g else f
+
+    def rotor_forces(self, total_force: float, tx: float, ty: float, tz: float) -> list[float]:
+        """Rotor thrusts (N, each in [0, max_rotor_thrust]) for the demand, desaturated as PX4 does."""
+        fmax = self.f_max
+        cF, cR, cP, cY = self._cols
+        f = [total_force * a + tx * b + ty * c for a, b, c in zip(cF, cR, cP)]
+        if max(f) > fmax or min(f) < 0.0:
+            f = self._desaturate(f, 0, fmax, reduce_only=True)
+            f = self._desaturate(f, 1, fmax)
+            f = self._desaturate(f, 2, fmax)
+        f = [fi + tz * d for fi, d in zip(f, cY)]
+        if max(f) > fmax or min(f) < 0.0:
+            f = self._desaturate(f, 3, 1.15 * fmax)
+            f = self._desaturate(f, 0, fmax, reduce_only=True)
+        return [0.0 if fi < 0.0 else (fmax if fi > fmax else fi) for fi in f]
+
     def motor_commands(self, total_force: float, tx: float, ty: float, tz: float) -> list[float]:
-        """Rotor forces by the least-squares allocation, desaturated, then motor commands 0..1."""
-        f = [a0 * total_force + a1 * tx + a2 * ty + a3 * tz for a0, a1, a2, a3 in self._rows]
-        hi, lo, fmax = max(f), min(f), self.f_max
-        shift = 0.0
-        if hi > fmax:
-            shift = -min(hi - fmax, max(0.0, lo))  # give up collective before roll/pitch
-        elif lo < 0.0:
-            shift = min(-lo, fmax - hi)
+        """Motor commands 0..1 of `rotor_forces`."""
         kf, w0, wmax = self.p.motor_constant, self.p.idle_rot_velocity, self.p.max_rot_velocity
         out = []
-        for fi in f:
-            fi += shift
-            fi = 0.0 if fi < 0.0 else (fmax if fi > fmax else fi)
+        for fi in self.rotor_forces(total_force, tx, ty, tz):
             u = (math.sqrt(fi / kf) - w0) / wmax
             out.append(0.0 if u < 0.0 else (1.0 if u > 1.0 else u))
         return out
