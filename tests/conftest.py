@@ -1,6 +1,7 @@
 """Suite-wide settings and fixtures: under CI, hypothesis explores a fixed sequence of examples (reproducible runs)."""
 
 import os
+import signal
 
 import pytest
 from hypothesis import settings
@@ -8,6 +9,12 @@ from hypothesis import settings
 settings.register_profile("ci", derandomize=True, print_blob=True)
 if os.environ.get("CI"):
     settings.load_profile("ci")
+
+# The tests play a user at a terminal, where Ctrl-C arrives. A host that started pytest with SIGINT
+# ignored (`cmd &` in a non-interactive script) passes SIG_IGN on to every child process, and the Ctrl-C
+# tests would then measure the host, not tagland (which keeps an inherited SIG_IGN, as nohup expects).
+if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
 @pytest.fixture(scope="module")
