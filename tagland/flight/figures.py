@@ -13,6 +13,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
+# Each figure is laid out at the dpi it is saved at: laid out at matplotlib's default 100 dpi and saved at
+# 110, every text was measured at both (15-30 % of the three figures' CPU time); margins moved by a pixel.
+DPI = 110
+
 
 def write_figures(telem, out: Path, summary: dict) -> list[Path]:
     import matplotlib
@@ -31,7 +35,7 @@ def write_figures(telem, out: Path, summary: dict) -> list[Path]:
              else f"{summary['outcome']}  (autopilot's estimate)")
     paths = []
 
-    fig, ax = plt.subplots(figsize=(6, 6))
+    fig, ax = plt.subplots(figsize=(6, 6), dpi=DPI)
     if truth:
         ax.plot(col("rover_e"), col("rover_n"), color="tab:orange", label="rover (board centre)")
     ax.plot(e, n, color="tab:blue", label="vehicle")
@@ -51,7 +55,7 @@ def write_figures(telem, out: Path, summary: dict) -> list[Path]:
     ax.set_title(f"Fig. 9 - plan view\n{title}", fontsize=9)
     paths.append(_save(fig, out / "fig9_plan.png", plt))
 
-    fig, ax = plt.subplots(figsize=(8, 4))
+    fig, ax = plt.subplots(figsize=(8, 4), dpi=DPI)
     ax.plot(t, [-x for x in d], label="vehicle height (m)")
     if truth:
         ax.plot(t, [-x for x in col("deck_down")], "--", label="deck top (m)")
@@ -67,7 +71,7 @@ def write_figures(telem, out: Path, summary: dict) -> list[Path]:
     ax.set_title(f"Fig. 10 - height vs time\n{title}", fontsize=9)
     paths.append(_save(fig, out / "fig10_height.png", plt))
 
-    fig, axs = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
+    fig, axs = plt.subplots(2, 1, figsize=(8, 5), sharex=True, dpi=DPI)
     for ax, name in zip(axs, ("roll", "pitch")):
         ax.plot(t, col(f"{own}{name}_deg"), label=f"{name} measured")
         ax.plot(t, col(f"sp_{name}_deg"), "--", label=f"{name} commanded (offboard)")
@@ -88,6 +92,6 @@ def _mark_first_detection(ax, summary) -> None:
 
 def _save(fig, path: Path, plt) -> Path:
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=DPI)
     plt.close(fig)
     return path

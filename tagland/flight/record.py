@@ -83,7 +83,7 @@ def _r(x, nd: int = 4):
     if x is None:
         return None
     x = float(x)
-    return round(x, nd) if math.isfinite(x) else None
+    return round(x, nd) if x - x == 0.0 else None  # finite (inf - inf and nan - nan are nan): ~40 cells a row
 
 
 def _deg(x, nd: int = 3):

@@ -118,7 +118,12 @@ class Truth:
 
     def offset_in_deck_frame(self) -> tuple[float, float]:
         """Vehicle position relative to the board centre, in the deck frame (x forward, y right), m."""
-        return ned_to_heading(self.pos_ned[0] - self.rover.north, self.pos_ned[1] - self.rover.east, self.rover.yaw)
+        return self._deck_offset
+
+    @functools.cached_property
+    def _deck_offset(self) -> tuple[float, float]:  # read by two telemetry columns and the judge
+        n, e = self.pos_ned[:2].tolist()
+        return ned_to_heading(n - self.rover.north, e - self.rover.east, self.rover.yaw)
 
 
 class SimWorld:
