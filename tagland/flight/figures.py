@@ -13,8 +13,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-# Each figure is laid out at the dpi it is saved at: laid out at matplotlib's default 100 dpi and saved at
-# 110, every text was measured at both (15-30 % of the three figures' CPU time); margins moved by a pixel.
+# Each figure is laid out at the dpi it is saved at (laid out at matplotlib's default 100 dpi and saved at
+# 110, every text was measured at both): 4 % fewer instructions for the three figures; margins moved a pixel.
 DPI = 110
 
 
