@@ -69,8 +69,12 @@ LEVEL_FROM_CAMERA = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]
 
 
 def nadir_camera_rotation(yaw: float) -> np.ndarray:
-    """R_world_from_camera of the nadir gimbal camera on a vehicle heading `yaw` (world NED)."""
-    return yaw_matrix(yaw) @ LEVEL_FROM_CAMERA
+    """R_world_from_camera of the nadir gimbal camera on a vehicle heading `yaw` (world NED):
+    yaw_matrix(yaw) @ LEVEL_FROM_CAMERA, written out because every frame and telemetry row builds it
+    (the product only moves and negates entries; each `+ 0.0` is the product's sum, so its zeros are
+    +0.0 as well: tests/test_frames.py holds the two equal bit for bit)."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([[-s + 0.0, -c + 0.0, 0.0], [c + 0.0, -s + 0.0, 0.0], [0.0, 0.0, 1.0]])
 
 
 EARTH_RADIUS_M = 6378137.0

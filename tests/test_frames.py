@@ -50,6 +50,13 @@ def test_nadir_camera_mount():
     assert np.allclose(LEVEL_FROM_CAMERA @ LEVEL_FROM_CAMERA.T, np.eye(3)) and np.linalg.det(LEVEL_FROM_CAMERA) == 1
 
 
+@given(st.one_of(st.sampled_from([0.0, -0.0, math.pi / 2, -math.pi / 2, math.pi, -math.pi, 1e-300, -1e-300]),
+                st.floats(-10.0, 10.0, allow_nan=False)))
+def test_the_written_out_nadir_mount_is_the_product_bit_for_bit(yaw):
+    """Signed zeros too: a flight log stores the rotation's quaternion as protobuf doubles."""
+    assert nadir_camera_rotation(yaw).tobytes() == (yaw_matrix(yaw) @ LEVEL_FROM_CAMERA).tobytes()
+
+
 @given(st.floats(-1.4, 1.4), st.floats(-1.4, 1.4), angle)
 def test_euler_round_trip(roll, pitch, yaw):
     R = euler_to_R(roll, pitch, yaw)

@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from tagland.frames import euler_to_R, quaternion_xyzw
+from tagland.frames import euler_to_R, nadir_camera_rotation, quaternion_xyzw, yaw_matrix
 
 WORLD, MAP, VEHICLE, DECK, CAMERA = "world", "map", "vehicle", "deck", "camera"
 # ENU from NED: x_enu = east, y_enu = north, z_enu = -down
@@ -63,21 +63,12 @@ def flight_transforms(rec, camera_offset_frd) -> list:
     else:
         return out
     out.append(transform(stamp, WORLD, VEHICLE, pos, R_wv))
-    R_wc = _nadir_camera(math.atan2(R_wv[1, 0], R_wv[0, 0]))  # the gimbal: level, turning with the heading
+    R_wc = nadir_camera_rotation(math.atan2(R_wv[1, 0], R_wv[0, 0]))  # the gimbal: level, turning with the heading
     out.append(transform(stamp, VEHICLE, CAMERA, camera_offset_frd, R_wv.T @ R_wc))
     if tr is not None:
         ro = tr.rover
-        c, s = math.cos(ro.yaw), math.sin(ro.yaw)  # yaw_matrix(ro.yaw)'s rows, without the array
-        out.append(transform(stamp, WORLD, DECK, (ro.north, ro.east, tr.deck_down), ((c, -s, 0.0), (s, c, 0.0), (0.0, 0.0, 1.0))))
+        out.append(transform(stamp, WORLD, DECK, (ro.north, ro.east, tr.deck_down), yaw_matrix(ro.yaw)))
     return out
-
-
-def _nadir_camera(yaw: float) -> np.ndarray:
-    """`nadir_camera_rotation(yaw)` bit for bit, without its two arrays and their product (~8 us a telemetry
-    row): yaw_matrix(yaw) @ LEVEL_FROM_CAMERA only moves and negates entries, and each sum has a +0.0 term (so
-    a zero is +0.0). tests/flight/test_foxglove_messages.py holds the two equal."""
-    c, s = math.cos(yaw), math.sin(yaw)
-    return np.array([[-s + 0.0, -c + 0.0, 0.0], [c + 0.0, -s + 0.0, 0.0], [0.0, 0.0, 1.0]])
 
 
 def compressed_image(t: float, gray: np.ndarray, quality: int):
