@@ -82,9 +82,10 @@ class AirframeConfig(StrictModel):
     skid_front_x_m: float = Field(0.145, ge=-5.0, le=5.0, description="Front end of the skids, m.")
     skid_rear_x_m: float = Field(-0.155, ge=-5.0, le=5.0, description="Rear end of the skids, m.")
     body_half_m: tuple[float, float, float] = Field((0.335, 0.335, 0.075), description="Body box half-extents, m.")
-    tilt_margin_deg: float = Field(10.0, ge=0.0, le=45.0, description="Touchdown tilt limit = the geometric one "
-                                   "minus this: in the simulator the body met the deck from ~30 deg at contact (the skid "
-                                   "that lands first turns the vehicle further; the attitude loop overshoots), not 37.")
+    tilt_margin_deg: float = Field(4.0, ge=0.0, le=45.0, description="Touchdown tilt limit = the geometric one in "
+                                   "the lean's direction (tagland.control.airframe: 37 deg ahead or aside, 28 towards a "
+                                   "corner) minus this, for the attitude loop's overshoot: the body met the deck at "
+                                   "29 deg towards a corner (wind, tuning), where 37 less 10 had allowed 27 and more.")
 
 
 class DeckLawConfig(StrictModel):
@@ -182,6 +183,11 @@ class DeckLawConfig(StrictModel):
                                    "tilt this long: decline (abort), s.")
     decline_hold_m: float = Field(3.0, gt=0.0, le=50.0, description="... and meanwhile hold at least this high, m.")
     yaw_align: bool = Field(True, description="Align the yaw with the deck's heading (skids along the deck).")
+    yaw_lean_axis_deg: float | None = Field(None, gt=0.0, le=60.0, description="While keeping pace needs more "
+                                            "than this tilt, turn the yaw from the deck's heading (by 45 deg, 60 at "
+                                            "most) so the lean falls straight ahead, behind or aside, where the "
+                                            "airframe touches down with 33 deg rather than 24 towards a corner "
+                                            "(tagland.control.airframe), deg. None: the deck's heading.")
     yaw_step_max_deg: float = Field(20.0, gt=0.0, le=180.0, description="The yaw setpoint leads the vehicle's yaw "
                                     "by at most this (the tilt is sent in the setpoint's frame), deg.")
     chase_s: float = Field(15.0, ge=0.0, le=300.0, description="A lost deck is chased along its prediction this "

@@ -144,6 +144,21 @@ class ThrustConfig(StrictModel):
         "MulticopterLandDetector::_get_maybe_landed_state): PX4's default MPC_MANTHR_MIN; `tagland fly` takes the "
         "vehicle's own."
     )
+    flight_min_thrust: float = Field(
+        0.12, ge=0.0, lt=1.0, description="Thrust floor in flight, PX4's MPC_THR_MIN: PX4 (MC_AIRMODE 0) steers "
+        "by taking thrust from some rotors, so at min_thrust (0.08) it had too little torque to stop a 39 deg pitch "
+        "(faults, a stall: tumbled). min_thrust only once on the deck; the larger of the two in flight."
+    )
+    max_accel_down_m_s2: float | None = Field(
+        None, gt=0.0, le=20.0, description="The vertical loop asks for at most this downward acceleration "
+        "(PX4's MPC_ACC_DOWN_MAX 3 m/s^2): thrust >= hover x (1 - this/g) before tilt compensation, so that every "
+        "setpoint keeps the rotors' torque to correct its tilt with, and one held through a 1 s link loss "
+        "(COM_OF_LOSS_T) does not drop the vehicle. None: bounded by the floor only."
+    )
+    max_accel_up_m_s2: float | None = Field(
+        None, gt=0.0, le=20.0, description="... and at most this upward one (PX4's MPC_ACC_UP_MAX 4 m/s^2): "
+        "thrust <= hover x (1 + this/g) before tilt compensation. None: bounded by max_thrust only."
+    )
     max_thrust: float = Field(0.9, gt=0.0, le=1.0, description="Thrust ceiling.")
     climb_rate_m_s: float = Field(1.0, gt=0.0, le=5.0, description="Climb rate back to search altitude, m/s.")
 
@@ -151,9 +166,16 @@ class ThrustConfig(StrictModel):
     def _ordered(self) -> "ThrustConfig":
         if not self.min_thrust < self.max_thrust:
             raise ValueError(f"min_thrust ({self.min_thrust}) must be below max_thrust ({self.max_thrust})")
+        if not self.flight_min_thrust < self.max_thrust:
+            raise ValueError(f"flight_min_thrust ({self.flight_min_thrust}) must be below max_thrust ({self.max_thrust})")
         if not self.hover_min <= self.hover_thrust <= self.hover_max:
             raise ValueError(f"hover_thrust ({self.hover_thrust}) must lie in [hover_min, hover_max]")
         return self
+
+    @property
+    def flight_floor(self) -> float:
+        """The thrust floor while airborne: PX4's MPC_THR_MIN, never below the touchdown thrust."""
+        return max(self.flight_min_thrust, self.min_thrust)
 
 
 class MissionConfig(StrictModel):
@@ -201,6 +223,17 @@ class MissionConfig(StrictModel):
         0.3, gt=0.0, lt=1.0, description="Contact: descending slower than this fraction of the commanded rate..."
     )
     touchdown_confirm_s: float = Field(0.2, ge=0.0, le=5.0, description="...for this long, s. Then thrust is cut.")
+    touchdown_level_s: float = Field(
+        0.0, ge=0.0, le=5.0, description="TOUCHDOWN: for up to this long after contact, a vehicle leaning more than "
+        "touchdown_level_deg is levelled with touchdown_level_thrust x the hover estimate before the thrust is cut "
+        "to min_thrust, s. PX4 (MC_AIRMODE 0) steers by taking thrust from rotors: cut at once, a wind lean the "
+        "skids met the deck with could not be levelled and the vehicle tipped over its skid. 0: cut at once."
+    )
+    touchdown_level_deg: float = Field(3.0, gt=0.0, le=45.0, description="... level within this, deg.")
+    touchdown_level_thrust: float = Field(
+        0.5, gt=0.0, lt=1.0, description="... with this fraction of the hover thrust: enough torque to level with, "
+        "less than the weight, so the skids stay on the deck."
+    )
     touchdown_yaw: Literal["hold", "follow"] = Field(
         "hold", description="TOUCHDOWN (on the deck, thrust cut): 'hold' the tracking yaw, or 'follow' the measured "
         "yaw, so the autopilot does not twist the skids against a deck that turns under them (a rover on a circle "
@@ -346,12 +379,16 @@ PRESETS: dict[str, PilotConfig] = {
                               final_action="track", final_below_m=0.6),
         mission=MissionConfig(final_loss_command="hold", touchdown_yaw="follow", touchdown_yaw_lead_s=0.4,
                               track_hold_s=1.5, final_lost_grace_s=2.0, touchdown_confirm_s=0.1,
-                              landed_setpoint="touchdown"),
+                              landed_setpoint="touchdown", touchdown_level_s=0.5),
         # contact confirmed in 0.1 s (one pilot tick), not 0.2: on the deck the law went on tilting 20 deg with
         # 20-40 % thrust for 0.35 s after the skids met it, and pushed the vehicle across it (wind 2.5 + gust 1.5)
         # drag at least 0.6 /s (the airframe's rotor drag is ~1.3 /s): in gusts the fit otherwise let k fall to 0.1
         # and put everything in the wind push, and the vehicle hung 5-9 m upwind of the deck (wind 3 + gust 1.5)
         pursuit=PursuitConfig(drag_min_per_s=0.6),
+        # PX4's own vertical limits (MPC_ACC_DOWN_MAX 3, MPC_ACC_UP_MAX 4 m/s^2): a go-around's climb turning into a
+        # descent asked 0.08 thrust at 26 deg of pitch, a 1.5 s link loss held it, and the vehicle fell 3.8 m onto
+        # the deck (faults, tuning index 19)
+        thrust=ThrustConfig(max_accel_down_m_s2=3.0, max_accel_up_m_s2=4.0),
     ),
 }
 

@@ -10,7 +10,8 @@ acceleration (the turn's centripetal part and the speed change), k_hat the drag 
 fit (tagland.control.pursuit.DragFit) and b_hat the air's push now: the gust observer's
 (tagland.control.disturbance, from the vehicle's own tilt and acceleration; the fit's 20 s wind
 otherwise). Tilt: pitch = -atan(a_f / g), roll =
-atan(a_r / g) in the heading frame. The yaw follows the deck's heading (skids along the deck).
+atan(a_r / g) in the heading frame. The yaw follows the deck's heading (skids along the deck;
+tagland.control.deck_yaw).
 
 Descent, on a fresh estimate only, at the full rate while the offset plus `gate_sigmas` position
 sigmas lies within r = gate_radius + gate_radius_per_m x h, none beyond 2 r. Verdicts:
@@ -42,10 +43,11 @@ import math
 import numpy as np
 
 from tagland.config.pilot import PilotConfig
-from tagland.control.airframe import touchdown_tilt_limit_deg
+from tagland.control.airframe import TouchdownTilt
 from tagland.control.deck_chase import DeckChase
 from tagland.control.deck_commit import commit_reason, final_off_reason
 from tagland.control.deck_tracker import DeckTracker
+from tagland.control.deck_yaw import DeckYaw
 from tagland.control.disturbance import DisturbanceObserver
 from tagland.control.laws import LawStatus, Steer, Verdicts
 from tagland.control.mission import State
@@ -62,7 +64,8 @@ class DeckLaw:
         self.gust = DisturbanceObserver(cfg.deck.gust_tau_s, cfg.pursuit.wind_max_m_s2)
         self.search_pattern = SearchPattern(cfg)
         self.chase = DeckChase(cfg.deck.chase_speed_sigma_m_s)
-        self.tilt_limit_deg = touchdown_tilt_limit_deg(cfg.airframe)
+        self.yaw = DeckYaw(cfg.deck)
+        self.touchdown_tilt = TouchdownTilt(cfg.airframe)
         self.reset()
 
     def reset(self) -> None:
@@ -71,6 +74,7 @@ class DeckLaw:
         self.gust.reset()
         self.search_pattern.reset()
         self.chase.reset()
+        self.yaw.reset()
         self._t = 0.0
         self._g: dict | None = None  # the geometry of this step (see _geometry)
         self._pw: float | None = None
@@ -134,11 +138,13 @@ class DeckLaw:
         # the tilt that keeps pace with the deck: drag at its speed, the wind, its acceleration
         an, ae = est.accel_ne
         bn, be = self._push()
-        need = math.degrees(math.atan(math.hypot(self.drag.k * vdn + bn + an, self.drag.k * vde + be + ae) / G))
+        nn, ne = self.drag.k * vdn + bn + an, self.drag.k * vde + be + ae
+        need = math.degrees(math.atan(math.hypot(nn, ne) / G))
+        limit = self.touchdown_tilt.limit_deg(*ned_to_heading(nn, ne, pose.yaw))  # the body's corners meet it first
         d = c.deck
         r_ok = d.gate_radius_m + d.gate_radius_per_m * max(h, 0.0)
         return dict(est=est, pose=pose, e=(en, ee), v_rel=(rn, re), h=h, sigma=sigma, age=age, need=need,
-                    r_ok=r_ok, dist=math.hypot(en, ee))
+                    need_ne=(nn, ne), limit=limit, r_ok=r_ok, dist=math.hypot(en, ee))
 
     # ---- verdicts --------------------------------------------------------------------------
 
@@ -148,7 +154,7 @@ class DeckLaw:
             return Verdicts(None)
         d, desc = self.config.deck, self.config.descent
         age = g["age"] if math.isfinite(g["age"]) else None
-        steep = g["need"] > self.tilt_limit_deg
+        steep = g["need"] > g["limit"]
         self._steep_since = (self._steep_since if self._steep_since is not None else t) if steep else None
         low = g["h"] < desc.final_height_m
         self._low_since = (self._low_since if self._low_since is not None else t) if (
@@ -157,7 +163,7 @@ class DeckLaw:
         if state is State.TRACK:
             if self._steep_since is not None and t - self._steep_since >= d.decline_after_s:
                 out["decline"] = (f"keeping pace with the deck needs {g['need']:.0f} deg of tilt, the airframe "
-                                  f"touches down with {self.tilt_limit_deg:.0f} deg")
+                                  f"touches down with {g['limit']:.0f} deg")
             elif (ga := self._go_around_reason(g, t)) is not None:
                 out["go_around"], self._climb_to = ga
             elif g["h"] < desc.final_height_m + d.commit_above_m and (why := self._commit_reason(g, veh)) is not None:
@@ -188,7 +194,7 @@ class DeckLaw:
         return None
 
     def _commit_reason(self, g: dict, veh) -> str | None:
-        return commit_reason(g, veh, self.config.deck, self.tilt_limit_deg, self._gust(), math.hypot(*self.drag.b[:2]))
+        return commit_reason(g, veh, self.config.deck, g["limit"], self._gust(), math.hypot(*self.drag.b[:2]))
 
     def _final_off_reason(self, g: dict) -> str | None:
         return final_off_reason(g, self.config.deck)
@@ -223,8 +229,10 @@ class DeckLaw:
         ia, ix = self._integral
         return heading_to_ned(c.ki_per_s3 * ia, c.ki_per_s3 * ix, est.heading_rad)
 
-    def _pursue(self, g: dict, veh, max_tilt_deg: float, yaw: float, integrate: bool = True) -> tuple[float, float]:
-        """(pitch_deg, roll_deg) that follows the deck, in the heading frame of the yaw setpoint `yaw` sent with it."""
+    def _pursue(self, g: dict, veh, max_tilt_deg: float, yaw: float, integrate: bool = True,
+                touchdown: TouchdownTilt | None = None) -> tuple[float, float]:
+        """(pitch_deg, roll_deg) that follows the deck, in the heading frame of the yaw setpoint `yaw` sent with it;
+        with `touchdown`, never leaning more than the airframe touches down with in the lean's direction."""
         c = self.config.deck
         est = g["est"]
         i_n, i_e = self._integrate(g, self._t) if integrate else (0.0, 0.0)
@@ -239,7 +247,7 @@ class DeckLaw:
         bn, be = self._push()
         a_n = k * vdn + bn + an + pn + c.kd_per_s * g["v_rel"][0] + i_n
         a_e = k * vde + be + ae + pe + c.kd_per_s * g["v_rel"][1] + i_e
-        return _tilt(a_n, a_e, yaw, max_tilt_deg)
+        return _tilt(a_n, a_e, yaw, max_tilt_deg, touchdown)
 
     def _push(self) -> tuple[float, float]:
         """The tilt acceleration (world NE, m/s^2) that holds the air's push now: the gust observer's, else the wind fit's."""
@@ -253,17 +261,7 @@ class DeckLaw:
         return math.hypot(pn - bn, pe - be)
 
     def _yaw(self, g: dict) -> float:
-        """The yaw setpoint: towards the deck's heading, at most `yaw_step_max_deg` ahead of the vehicle's yaw.
-
-        The autopilot tilts in the frame of the yaw it is sent: a setpoint far from the vehicle's yaw
-        (150 deg at an acquisition) would carry the tilt round with the turn, off towards nowhere.
-        """
-        yaw = g["pose"].yaw
-        if not self.config.deck.yaw_align or g["est"].covariance[4, 4] > 0.2 ** 2:
-            return yaw
-        step = math.radians(self.config.deck.yaw_step_max_deg)
-        turn = (g["est"].heading_rad - yaw + math.pi) % (2.0 * math.pi) - math.pi
-        return yaw + min(max(turn, -step), step)
+        return self.yaw.setpoint(g)
 
     def _rate(self, g: dict) -> float:
         d, desc = self.config.deck, self.config.descent
@@ -273,7 +271,7 @@ class DeckLaw:
         off = g["dist"] + d.gate_sigmas * g["sigma"]
         gate = min(max((2.0 * r - off) / r, 0.0), 1.0)
         rate = (d.fast_rate_m_s if g["h"] <= desc.fast_height_m else d.slow_rate_m_s) * gate
-        if g["need"] > self.tilt_limit_deg and g["h"] <= d.decline_hold_m:
+        if g["need"] > g["limit"] and g["h"] <= d.decline_hold_m:
             return 0.0  # the deck asks for more tilt than a touchdown allows: stay up
         # slow down into the final height and wait there for a commit: stopping 1 m/s at once overshot 0.4 m,
         # to 0.6 m above the deck; sunk below it (a downdraught), climb back
@@ -294,9 +292,9 @@ class DeckLaw:
         # committed: never lean more than the airframe touches down with (the body would meet the deck first),
         # nor more than keeping pace needs plus a correction: a skid meeting the deck at a steep lean tips it
         d = self.config.deck
-        lim = min(self.config.grid.max_tilt_deg, self.tilt_limit_deg, g["need"] + d.final_correction_tilt_deg)
+        lim = min(self.config.grid.max_tilt_deg, g["need"] + d.final_correction_tilt_deg)
         yaw = self._yaw(g)
-        pitch, roll = self._pursue(g, veh, lim, yaw)
+        pitch, roll = self._pursue(g, veh, lim, yaw, touchdown=self.touchdown_tilt)
         return Steer(pitch, roll, self._final_rate(t), yaw)
 
     def _final_rate(self, t: float) -> float:
@@ -335,9 +333,11 @@ class DeckLaw:
         moving = (0.0, 0.0)  # the target's velocity: a deck predicted or reported on the move is met, not trailed
         alt = c.mission.takeoff_altitude_m
         chase = None
-        if g is not None and g["age"] <= c.deck.coast_s + c.mission.lost_grace_s + c.deck.chase_s:
+        hinted = g is not None and self.tracker.hint_age(t) <= c.deck.hint_fresh_s
+        # the chase only when no fresh hint wins: its target is where the square starts if the chase finds nothing
+        if not hinted and g is not None and g["age"] <= c.deck.coast_s + c.mission.lost_grace_s + c.deck.chase_s:
             chase = self.chase.target(g["est"], t, self.search_pattern.footprint_half_m(alt, self._focal, self._size))
-        if g is not None and self.tracker.hint_age(t) <= c.deck.hint_fresh_s:
+        if hinted:
             target, moving = g["est"].position_ned[:2], g["est"].velocity_ne  # the rover reports where it is
         elif chase is not None:
             target, moving = chase  # where the deck should be: chase it first
@@ -384,9 +384,13 @@ def _schedule(c, h: float) -> float:
     return c.kp_near_per_s2 + w * (c.kp_far_per_s2 - c.kp_near_per_s2)
 
 
-def _tilt(a_n: float, a_e: float, yaw: float, max_tilt_deg: float) -> tuple[float, float]:
-    """World NED acceleration -> (pitch_deg, roll_deg) in the heading frame, clamped to the tilt limit."""
+def _tilt(a_n: float, a_e: float, yaw: float, max_tilt_deg: float,
+          touchdown: TouchdownTilt | None = None) -> tuple[float, float]:
+    """World NED acceleration -> (pitch_deg, roll_deg) in the heading frame, clamped to the tilt limit (and to the
+    touchdown tilt in the lean's direction)."""
     af, ar = ned_to_heading(a_n, a_e, yaw)
+    if touchdown is not None:
+        max_tilt_deg = min(max_tilt_deg, touchdown.limit_deg(af, ar))
     lim = G * math.tan(math.radians(max_tilt_deg))
     af, ar = _clamp_norm(af, ar, lim) if math.isfinite(af) and math.isfinite(ar) else (0.0, 0.0)
     return -math.degrees(math.atan(af / G)), math.degrees(math.atan(ar / G))

@@ -6,7 +6,8 @@ state on the law's verdicts (mission), then build that state's setpoint:
 
 - track / final / go-around: the law's pitch/roll, its downward speed through the vertical-speed
   loop (thrust), its yaw or the pilot's yaw rule;
-- touchdown: level, minimum thrust, the yaw held or following the vehicle's;
+- touchdown: level (levelled first with thrust to do it, if so configured), minimum thrust, the yaw
+  held or following the vehicle's;
 - lost: the law's, or level (or braking) holding the altitude; search: the law's, or climb back
   level after a loss, then HOLD; abort: HOLD, LAND, or the law's way home.
 Time `t` is the caller's (simulated or wall) seconds; it never runs backwards inside the pilot.
@@ -25,7 +26,7 @@ from tagland.control.laws import Law, Steer
 from tagland.control.mission import Facts, Mission, State
 from tagland.control.touchdown import YawFollower
 from tagland.control.thrust import VerticalSpeedController
-from tagland.frames import ned_to_heading
+from tagland.frames import ned_to_heading, tilt_deg
 from tagland.types import (
     AttitudeSetpoint,
     HoldSetpoint,
@@ -66,6 +67,7 @@ class Pilot:
         self._yaw_ref: float | None = None
         self._climbing = False
         self._touched = False  # a touchdown on the deck came before LANDED
+        self._levelling = False  # on the deck, still levelling before the thrust is cut
         self._vz_des: float | None = None  # downward speed asked of the vertical loop this step
         self._log: tuple = ()
         self._log_n = 0
@@ -127,6 +129,7 @@ class Pilot:
         if state is State.TOUCHDOWN:
             self.yaw_follow.reset()  # anchored at this contact
             self._touched = True
+            self._levelling = self.config.mission.touchdown_level_s > 0.0
         self.law.entered(state, before, veh, t)
         if state is State.SEARCH:
             self._climbing = before is State.LOST
@@ -137,7 +140,16 @@ class Pilot:
         c = self.config
         follow = c.mission.touchdown_yaw == "follow" and veh.yaw is not None
         yaw = self.yaw_follow.setpoint(t, veh.yaw, self.law.deck_turn_rate(t)) if follow else self._yaw(veh)
-        return AttitudeSetpoint(roll=0.0, pitch=0.0, yaw=yaw, thrust=c.thrust.min_thrust)
+        return AttitudeSetpoint(roll=0.0, pitch=0.0, yaw=yaw, thrust=self._deck_thrust(veh, t))
+
+    def _deck_thrust(self, veh, t: float) -> float:
+        """min_thrust, once level: a lean the skids met the deck with is first levelled with thrust to do it."""
+        m, th = self.config.mission, self.config.thrust
+        if self._levelling:
+            s = self.mission
+            self._levelling = (s.state is State.TOUCHDOWN and t - s.entered_t < m.touchdown_level_s
+                               and tilt_deg(veh.roll, veh.pitch) > m.touchdown_level_deg)
+        return max(th.min_thrust, m.touchdown_level_thrust * self.vertical.hover) if self._levelling else th.min_thrust
 
     def _yaw(self, veh) -> float:
         if self.config.grid.yaw == "zero":

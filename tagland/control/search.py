@@ -39,7 +39,7 @@ class SearchPattern:
 
     def restart(self, centre_ne) -> None:
         """The next pattern starts at centre_ne (world NE), or where the vehicle is when it starts (None)."""
-        self._centre = None if centre_ne is None else np.array(centre_ne, dtype=float)[:2].copy()
+        self._centre = None if centre_ne is None else np.array(centre_ne, dtype=float)[:2]
         self._points, self._k = [], 0
 
     @staticmethod

@@ -99,3 +99,27 @@ def test_the_deck_law_starts_the_square_where_the_chase_ended_not_where_the_vehi
     steer = law.search(50.0, SimpleNamespace(altitude_m=8.0, vn=0.0, ve=0.0))
     assert steer is not None and steer.pitch_deg < -5.0  # nose down: flying north, back towards (6, -3)
     assert np.allclose(law.search_pattern._centre, (6.0, -3.0))
+
+
+def test_a_fresh_rover_hint_wins_and_leaves_the_chase_where_it_was():
+    """Flying to a hinted deck is not a chase: the chase's last target (where a square would start) must not move."""
+    from types import SimpleNamespace
+
+    from tagland.control.deck_law import DeckLaw
+    from tagland.types import FlightMode, Observation, TargetHint, VehicleState
+
+    law = DeckLaw(pilot_config("deck", None, None))
+    t = 50.0
+    veh = VehicleState(roll=0.0, pitch=0.0, yaw=0.0, velocity_ned=(0.0, 0.0, 0.0), altitude_m=8.0, armed=True,
+                       landed=False, mode=FlightMode.OFFBOARD, position_ned=(-40.0, 0.0, -8.0), time_s=t)
+    hint = TargetHint(time_s=t, position_ne=(10.0, 5.0), velocity_ne=(1.0, 0.0), sigma_m=1.0, sigma_m_s=0.2)
+    clean = SimpleNamespace(vn=0.0, ve=0.0, roll=0.0, pitch=0.0, yaw=0.0)
+    law.observe(Observation(vehicle=veh, capture_time=t, target_hint=hint), t, clean, None, None)
+    assert law._g is not None and law.tracker.hint_age(t) == 0.0
+    law.chase.note(law._g["est"], fresh=True, t=t - 1.0)  # a fix a second ago: a chase would have a target
+    assert law.chase.target(law._g["est"], t, 9.0) is not None
+    law.chase.last_target = None
+    law._g["age"] = 3.0  # the last frame 3 s ago: within the chase's time
+    steer = law.search(t, SimpleNamespace(altitude_m=8.0, vn=0.0, ve=0.0))
+    assert steer is not None and steer.pitch_deg < -5.0  # nose down: north, towards the hinted deck 50 m ahead
+    assert law.chase.last_target is None and not law._chasing

@@ -13,9 +13,12 @@ from tagland.config.pilot import pilot_config
 from tagland.control.deck_law import DeckLaw
 
 
+LIMIT = 30.0  # the touchdown tilt in the lean's direction (tagland.control.airframe), deg
+
+
 def _g(e=(0.0, 0.0), v_rel=(0.0, 0.0), h=0.9, sigma=0.03, need=5.0, age=0.1):
     est = SimpleNamespace(heading_rad=0.3, covariance=np.zeros((8, 8)))
-    return dict(est=est, e=e, v_rel=v_rel, h=h, sigma=sigma, need=need, age=age)
+    return dict(est=est, e=e, v_rel=v_rel, h=h, sigma=sigma, need=need, limit=LIMIT, age=age)
 
 
 def _veh(roll_deg=0.0, pitch_deg=0.0):
@@ -51,8 +54,8 @@ def test_no_commit_far_along_the_deck_nor_on_a_stale_or_steep_deck():
     along = 0.8  # inside the deck's length, outside the commit radius
     assert law._commit_reason(_g(e=(along * math.cos(heading), along * math.sin(heading))), _veh()) is None
     assert law._commit_reason(_g(age=5.0), _veh()) is None
-    assert law._commit_reason(_g(need=law.tilt_limit_deg + 1), _veh()) is None
-    lim = law.tilt_limit_deg - law.config.deck.commit_tilt_margin_deg  # in wind: room left to correct with
+    assert law._commit_reason(_g(need=LIMIT + 1), _veh()) is None
+    lim = LIMIT - law.config.deck.commit_tilt_margin_deg  # in wind: room left to correct with
     law.drag.b = (law.config.deck.commit_margin_wind_m_s2 + 1.0, 0.0)
     assert law._commit_reason(_g(need=lim + 1), _veh(pitch_deg=-lim - 1)) is None
     assert law._commit_reason(_g(need=lim - 1), _veh(pitch_deg=-lim + 1)) is not None

@@ -13,8 +13,9 @@ from collections import deque
 import numpy as np
 import pytest
 
+from tagland.config.deck import AirframeConfig
 from tagland.config.pilot import PRESETS, pilot_config
-from tagland.control.airframe import contact_angles_deg, touchdown_tilt_limit_deg
+from tagland.control.airframe import TouchdownTilt, contact_angles_deg, contact_tilt_deg, touchdown_tilt_limit_deg
 from tagland.control.mission import LEGAL, State
 from tagland.control.pilot import Pilot
 from tagland.types import Detection, Observation, TagPose, VehicleState
@@ -93,4 +94,27 @@ def test_touchdown_tilt_limit_from_the_simulators_airframe():
     assert a.body_half_m == P.body_box_half
     roll, pitch = contact_angles_deg(a)
     assert 30.0 < roll < 45.0 and 30.0 < pitch < 45.0  # skid depth 0.144 m, body 0.19 m past the skids
-    assert touchdown_tilt_limit_deg(a) == pytest.approx(min(roll, pitch) - a.tilt_margin_deg)
+    # towards a corner the body sticks out 0.27 m past the skids' corner: it meets the deck from 28 deg
+    corner = contact_tilt_deg(a, math.radians(-45.0))
+    assert corner == pytest.approx(math.degrees(math.atan2(0.144461, (0.67 - 0.145 - 0.14314) / math.sqrt(2))))
+    assert 27.0 < corner < 29.0 < min(roll, pitch)
+    tilt = TouchdownTilt(a)
+    assert touchdown_tilt_limit_deg(a) == tilt.worst_deg == pytest.approx(
+        min(contact_tilt_deg(a, math.radians(k)) for k in range(360)) - a.tilt_margin_deg, abs=0.05)
+    assert tilt.limit_deg(1.0, 0.0) == pytest.approx(pitch - a.tilt_margin_deg, abs=0.2)  # forward: nose down
+    assert tilt.limit_deg(0.0, -2.0) == pytest.approx(roll - a.tilt_margin_deg, abs=0.2)  # to the left
+    assert tilt.limit_deg(1.0, 1.0) == pytest.approx(corner - a.tilt_margin_deg, abs=0.2)  # ahead and right
+    assert tilt.limit_deg(0.0, 0.0) == tilt.worst_deg
+
+
+def test_the_deck_law_leans_less_towards_a_corner_in_the_final_approach():
+    from tagland.control.deck_law import _tilt
+
+    tilt = TouchdownTilt(AirframeConfig())
+    ahead = _tilt(-9.81 * 0.9, 0.0, math.pi, 40.0, tilt)  # a 42 deg demand, south, facing south: ahead
+    assert -ahead[0] == pytest.approx(tilt.limit_deg(1.0, 0.0), abs=1e-9) and abs(ahead[1]) < 1e-9
+    pitch, roll = _tilt(9.81 * 0.6, 9.81 * 0.6, 0.0, 40.0, tilt)  # north-east, facing north: towards a corner
+    # the law's tilt is atan(|a| / g); as roll and pitch of the attitude it comes out up to 0.6 deg more there
+    assert math.degrees(math.acos(math.cos(math.radians(pitch)) * math.cos(math.radians(roll)))) < tilt.limit_deg(
+        1.0, 1.0) + 0.7
+    assert pitch < 0 and roll > 0  # nose down, right side down

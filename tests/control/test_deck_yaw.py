@@ -63,3 +63,32 @@ def test_touchdown_yaw_turns_with_the_deck_not_with_the_vehicle():
     assert f.setpoint(10.3, 2.5, deck_rate=None) == pytest.approx(1.0 + 0.2 * 0.7)
     f.reset()
     assert f.setpoint(0.0, -0.3, deck_rate=None) == pytest.approx(-0.3)  # no deck rate: the old rule
+
+
+def _steep(vehicle_yaw: float, deck_heading: float, lean: float, need: float = 30.0):
+    g = _g(vehicle_yaw, deck_heading)
+    g.update(need=need, need_ne=(math.cos(lean), math.sin(lean)))
+    return g
+
+
+def test_a_steep_lean_is_put_on_a_body_axis_near_the_decks_heading_if_configured():
+    from tagland.control.deck_yaw import DeckYaw
+
+    cfg = pilot_config("deck", None, {"deck": {"yaw_lean_axis_deg": 20.0, "yaw_step_max_deg": 180.0}}).deck
+    y = DeckYaw(cfg)
+    heading = 0.5
+    # the wind asks for a lean 30 deg right of the deck's heading: the yaw turns 30 deg right, the lean is ahead
+    assert y.setpoint(_steep(heading, heading, heading + math.radians(30.0))) == pytest.approx(
+        heading + math.radians(30.0))
+    # 70 deg right: the lean goes on the right side, the yaw 20 deg left of the heading
+    y.reset()
+    sp = y.setpoint(_steep(heading, heading, heading + math.radians(70.0)))
+    assert sp == pytest.approx(heading - math.radians(20.0))
+    # kept on that side until the lean is 15 deg past halfway (the yaw 60 deg off at most): at 40 deg right it stays
+    # aside, at 25 ahead
+    assert y.setpoint(_steep(sp, heading, heading + math.radians(40.0))) == pytest.approx(heading - math.radians(50.0))
+    assert y.setpoint(_steep(sp, heading, heading + math.radians(25.0))) == pytest.approx(heading + math.radians(25.0))
+    # a gentle lean: the deck's heading
+    assert y.setpoint(_steep(heading, heading, heading + 1.0, need=10.0)) == pytest.approx(heading)
+    off = pilot_config("deck", None, {"deck": {"yaw_lean_axis_deg": None}}).deck
+    assert DeckYaw(off).setpoint(_steep(heading, heading, heading + 0.5)) == pytest.approx(heading)

@@ -322,3 +322,42 @@ def test_a_one_tick_contact_confirmation_takes_one_tick_on_float_times():
     assert c.update(19.6, 0.09, 1.0, True) is None  # the skids meet the deck: slow, first tick
     assert 19.7 - 19.6 < 0.1  # the pilot's float ticks
     assert c.update(19.7, 0.04, 1.0, True) is not None  # confirmed on the next tick, not the one after
+
+
+def _leaning(vz, roll_deg):
+    return VehicleState(armed=True, landed=False, altitude_m=1.0, mode=FlightMode.OFFBOARD, velocity_ned=(0, 0, vz),
+                        roll=math.radians(roll_deg))
+
+
+def test_a_lean_at_contact_is_levelled_with_thrust_before_the_cut_if_configured():
+    """PX4 (MC_AIRMODE 0) steers by taking thrust from rotors: at the touchdown thrust a lean cannot be levelled."""
+    p = _final_pilot(mission={"touchdown_level_s": 0.5, "touchdown_level_deg": 3.0, "touchdown_level_thrust": 0.5})
+    cfg = p.config
+    t = 1.1
+    for vz in (1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0):
+        t += 0.1
+        sp = p.step(blind(t, _leaning(vz, 12.0)), t)
+    assert p.status.state == "touchdown" and p.status.transitions[-1].t == pytest.approx(t)
+    level_thrust = 0.5 * p.vertical.hover
+    assert sp.roll == 0.0 and sp.pitch == 0.0 and sp.thrust == pytest.approx(level_thrust)
+    assert level_thrust > cfg.thrust.min_thrust
+    t += 0.1
+    assert p.step(blind(t, _leaning(0.0, 6.0)), t).thrust == pytest.approx(level_thrust)  # still leaning
+    t += 0.1
+    assert p.step(blind(t, _leaning(0.0, 2.0)), t).thrust == cfg.thrust.min_thrust  # level: cut
+    t += 0.1
+    assert p.step(blind(t, _leaning(0.0, 8.0)), t).thrust == cfg.thrust.min_thrust  # and cut for good
+
+
+def test_a_lean_that_will_not_level_is_cut_after_the_levelling_time():
+    p = _final_pilot(mission={"touchdown_level_s": 0.3})
+    t = 1.1
+    for vz in (1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0):
+        t += 0.1
+        p.step(blind(t, _leaning(vz, 15.0)), t)
+    assert p.status.state == "touchdown"
+    thrusts = []
+    for _ in range(5):
+        t += 0.1
+        thrusts.append(p.step(blind(t, _leaning(0.0, 15.0)), t).thrust)
+    assert thrusts[0] > p.config.thrust.min_thrust and thrusts[-1] == p.config.thrust.min_thrust

@@ -70,13 +70,15 @@ configs = st.sampled_from([
 ])
 
 
-def _check(sp, cfg):
+def _check(sp, cfg, state=None):
     assert isinstance(sp, (AttitudeSetpoint, HoldSetpoint, TakeoffSetpoint, LandSetpoint, IdleSetpoint))
     if isinstance(sp, AttitudeSetpoint):
         lim = math.radians(cfg.grid.max_tilt_deg) + 1e-12
         assert all(math.isfinite(v) for v in (sp.roll, sp.pitch, sp.yaw, sp.thrust))
         assert abs(sp.roll) <= lim and abs(sp.pitch) <= lim and abs(sp.yaw) <= math.pi
         assert cfg.thrust.min_thrust <= sp.thrust <= cfg.thrust.max_thrust
+        if state is not None and State(state) not in (State.TOUCHDOWN, State.LANDED):
+            assert sp.thrust >= cfg.thrust.flight_floor  # airborne: PX4's MPC_THR_MIN, torque to steer with
     if isinstance(sp, TakeoffSetpoint):
         assert math.isfinite(sp.altitude_m) and sp.altitude_m > 0
 
@@ -91,8 +93,9 @@ def test_any_observation_sequence_gives_bounded_setpoints_and_legal_transitions(
         capture = None if cap is None else (t + cap if math.isfinite(t) else cap)
         o = Observation(vehicle=veh, detections=tuple(dets), capture_time=capture, image_size=size,
                         focal_px=focal, board_center_px=board, board_pose=bpose)
-        _check(p.step(o, t), cfg)
+        sp = p.step(o, t)
         st_ = p.status
+        _check(sp, cfg, st_.state)
         assert State(st_.state)
         for v in (st_.pixel_width, st_.height_estimate_m, st_.command_pitch_deg, st_.command_roll_deg,
                   st_.descent_rate_m_s):
