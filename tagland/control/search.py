@@ -63,16 +63,19 @@ class SearchPattern:
         return p
 
     def _legs(self, s: float) -> list[np.ndarray]:
-        pts, at, n = [], self._centre.copy(), 1
-        while True:
+        if not (np.all(np.isfinite(self._centre)) and math.isfinite(s) and s > 0.0):
+            return [self._centre.copy()]  # no leg ever leaves a radius around a non-finite point: never lay one out
+        reach = self.cfg.deck.search_radius_m * math.sqrt(2)
+        pts, at = [], self._centre.copy()
+        for n in range(1, int(2.0 * reach / s) + 3):  # bounded: far from the origin a leg can round to nothing
             for rep in range(2):
                 d = _DIRS[len(pts) % 4]
                 nxt = at + n * s * np.array(d)
-                if np.linalg.norm(nxt - self._centre) > self.cfg.deck.search_radius_m * math.sqrt(2):
+                if np.linalg.norm(nxt - self._centre) > reach:
                     return pts or [self._centre.copy()]
                 pts.append(nxt)
                 at = nxt
-            n += 1
+        return pts or [self._centre.copy()]
 
 
 def steer_to(target_ne, pose, veh, drag, cfg: PilotConfig, altitude_m: float,
