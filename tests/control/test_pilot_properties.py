@@ -59,7 +59,7 @@ steps = st.tuples(
     st.none() | poses,
 )
 configs = st.sampled_from([
-    PRESETS["paper"], PRESETS["tagland"], pilot_config("paper", "table"), PRESETS["pursuit"],
+    PRESETS["paper"], PRESETS["tagland"], pilot_config("paper", "table"), PRESETS["pursuit"], PRESETS["deck"],
     pilot_config("pursuit", None, {"pursuit": {"ki_per_s3": 5.0, "drag_memory_s": 1.0, "lead_s": 2.0,
                                                "deck_filter_s": 0.0, "deck_accel_filter_s": 0.0},
                                    "descent": {"range_source": "auto"}, "mission": {"final_max_tilt_deg": None}}),
