@@ -51,7 +51,9 @@ from tagland.control.deck_yaw import DeckYaw
 from tagland.control.disturbance import DisturbanceObserver
 from tagland.control.laws import LawStatus, Steer, Verdicts
 from tagland.control.mission import State
-from tagland.control.pursuit import G, DragFit, _clamp_norm, heading_to_ned, ned_to_heading
+from tagland.control.planar import G, bounded_accel, clamp_norm, tilt_deg_of_accel
+from tagland.control.pursuit import DragFit
+from tagland.frames import heading_to_ned, ned_to_heading
 from tagland.control.search import SearchPattern, steer_to
 from tagland.types import LandSetpoint, TargetHint
 
@@ -243,7 +245,7 @@ class DeckLaw:
         an, ae = est.accel_ne
         k = self.drag.k
         kp = _schedule(c, g["h"])
-        pn, pe = _clamp_norm(kp * g["e"][0], kp * g["e"][1], c.p_max_m_s2)
+        pn, pe = clamp_norm(kp * g["e"][0], kp * g["e"][1], c.p_max_m_s2)
         bn, be = self._push()
         a_n = k * vdn + bn + an + pn + c.kd_per_s * g["v_rel"][0] + i_n
         a_e = k * vde + be + ae + pe + c.kd_per_s * g["v_rel"][1] + i_e
@@ -391,7 +393,5 @@ def _tilt(a_n: float, a_e: float, yaw: float, max_tilt_deg: float,
     af, ar = ned_to_heading(a_n, a_e, yaw)
     if touchdown is not None:
         max_tilt_deg = min(max_tilt_deg, touchdown.limit_deg(af, ar))
-    lim = G * math.tan(math.radians(max_tilt_deg))
-    af, ar = _clamp_norm(af, ar, lim) if math.isfinite(af) and math.isfinite(ar) else (0.0, 0.0)
-    return -math.degrees(math.atan(af / G)), math.degrees(math.atan(ar / G))
+    return tilt_deg_of_accel(*bounded_accel(af, ar, max_tilt_deg))
 

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 
-from tagland.control.pursuit import tilt_accel_ned
+from tagland.control.planar import tilt_accel_ned
 
 _MAX_DT = 0.5  # longer gaps restart the observer
 _MAX_SPEED = 50.0  # m/s

@@ -30,10 +30,10 @@ from __future__ import annotations
 
 import math
 
-from tagland.config.pilot import PursuitConfig
+from tagland.config.pursuit import PursuitConfig
+from tagland.control.planar import accel_of_tilt_deg, bounded_accel, clamp, clamp_norm, tilt_accel_ned, tilt_deg_of_accel
 from tagland.frames import heading_to_ned, ned_to_heading
 
-G = 9.81
 _MAX_DT = 0.5  # longer gaps restart the derivatives and do not integrate
 _MAX_SPEED = 50.0  # m/s
 _MAX_ACCEL = 100.0  # m/s^2
@@ -41,21 +41,6 @@ _MAX_ACCEL = 100.0  # m/s^2
 
 def _finite(*xs) -> bool:
     return all(x is not None and isinstance(x, (int, float)) and math.isfinite(x) for x in xs)
-
-
-def _clamp(x: float, lim: float) -> float:
-    return min(max(x, -lim), lim)
-
-
-def _clamp_norm(a: float, b: float, lim: float) -> tuple[float, float]:
-    n = math.hypot(a, b)
-    return (a, b) if n <= lim or n == 0.0 else (a * lim / n, b * lim / n)
-
-
-def tilt_accel_ned(roll: float, pitch: float, yaw: float) -> tuple[float, float]:
-    """Horizontal acceleration (NED) the thrust gives at this attitude when it holds the height."""
-    cp = max(math.cos(pitch), 0.5)
-    return heading_to_ned(-G * math.tan(_clamp(pitch, 1.2)), G * math.tan(_clamp(roll, 1.2)) / cp, yaw)
 
 
 class DragFit:
@@ -78,13 +63,13 @@ class DragFit:
 
     def update(self, t: float, vn: float, ve: float, roll: float, pitch: float, yaw: float) -> None:
         c = self.cfg
-        vn, ve = _clamp(vn, _MAX_SPEED), _clamp(ve, _MAX_SPEED)  # an estimate beyond this is not a multirotor's
+        vn, ve = clamp(vn, _MAX_SPEED), clamp(ve, _MAX_SPEED)  # an estimate beyond this is not a multirotor's
         last, self._last = self._last, (t, vn, ve)
         if last is None or not (1e-3 < t - last[0] <= _MAX_DT):
             self._acc = None
             return
         dt = t - last[0]
-        raw = (_clamp((vn - last[1]) / dt, _MAX_ACCEL), _clamp((ve - last[2]) / dt, _MAX_ACCEL))
+        raw = (clamp((vn - last[1]) / dt, _MAX_ACCEL), clamp((ve - last[2]) / dt, _MAX_ACCEL))
         a = dt / (c.drag_accel_filter_s + dt)
         self._acc = raw if self._acc is None else tuple(p + a * (r - p) for p, r in zip(self._acc, raw))
         if not c.drag_estimate or math.hypot(vn, ve) < c.drag_min_speed_m_s:
@@ -92,9 +77,9 @@ class DragFit:
         tn, te = tilt_accel_ned(roll, pitch, yaw)
         lam = math.exp(-dt / c.drag_memory_s)
         for y, phi in ((tn - self._acc[0], (vn, 1.0, 0.0)), (te - self._acc[1], (ve, 0.0, 1.0))):
-            self._rls(_clamp(y, 30.0), phi, lam)
+            self._rls(clamp(y, 30.0), phi, lam)
         self.k = min(max(self.k, c.drag_min_per_s), c.drag_max_per_s)
-        self.b = [_clamp(self.b[0], c.wind_max_m_s2), _clamp(self.b[1], c.wind_max_m_s2)]
+        self.b = [clamp(self.b[0], c.wind_max_m_s2), clamp(self.b[1], c.wind_max_m_s2)]
 
     def _rls(self, y: float, phi: tuple[float, float, float], lam: float) -> None:
         P, th = self.P, [self.k, self.b[0], self.b[1]]
@@ -152,16 +137,16 @@ class PursuitLaw:
         """(pitch_deg, roll_deg) for the offset e and relative velocity (heading frame, m and m/s)."""
         c = self.cfg
         yaw = yaw if _finite(yaw) else 0.0
-        ef, er = (_clamp(e_fr[0], c.offset_max_m), _clamp(e_fr[1], c.offset_max_m)) if _finite(*e_fr) else (0.0, 0.0)
+        ef, er = (clamp(e_fr[0], c.offset_max_m), clamp(e_fr[1], c.offset_max_m)) if _finite(*e_fr) else (0.0, 0.0)
         vr = v_rel_fr if v_rel_fr is not None and _finite(*v_rel_fr) else None
-        vr = (_clamp(vr[0], 20.0), _clamp(vr[1], 20.0)) if vr is not None else None
+        vr = (clamp(vr[0], 20.0), clamp(vr[1], 20.0)) if vr is not None else None
         dt = None if self._t is None else t - self._t
         dt = dt if dt is not None and 0.0 < dt <= _MAX_DT else None
         self._t = t
         # the deck's velocity and acceleration, world NED
         if vr is not None and _finite(vn, ve):
             rn, re = heading_to_ned(vr[0], vr[1], yaw)
-            raw = (_clamp(vn + rn, 30.0), _clamp(ve + re, 30.0))
+            raw = (clamp(vn + rn, 30.0), clamp(ve + re, 30.0))
             if self.deck_v is None or dt is None:
                 self.deck_v, self.deck_a, self.turn_rate = raw, (0.0, 0.0), 0.0
             else:
@@ -173,7 +158,7 @@ class PursuitLaw:
             k, w = self.drag.k, self.turn_rate
             c_, s_ = math.cos(w * c.lead_s), math.sin(w * c.lead_s)
             vn_, ve_ = self.deck_v[0] * c_ - self.deck_v[1] * s_, self.deck_v[0] * s_ + self.deck_v[1] * c_
-            an, ae = _clamp_norm(-w * ve_, w * vn_, c.deck_accel_max_m_s2)
+            an, ae = clamp_norm(-w * ve_, w * vn_, c.deck_accel_max_m_s2)
             self.deck_a = (an, ae)
             ffn = k * vn_ + c.accel_feedforward * an
             ffe = k * ve_ + c.accel_feedforward * ae
@@ -183,7 +168,7 @@ class PursuitLaw:
         ff_f, ff_r = ned_to_heading(ffn, ffe, yaw)
         # feedback (heading frame): PD on the relative position, P bounded
         kp = self.gain_p(h)
-        pf, pr = _clamp_norm(kp * ef, kp * er, c.p_max_m_s2)
+        pf, pr = clamp_norm(kp * ef, kp * er, c.p_max_m_s2)
         df, dr = (c.kd_per_s * vr[0], c.kd_per_s * vr[1]) if vr is not None else (0.0, 0.0)
         # integral, anti-windup: clamped, and no growth while the command is saturated. Kept in world NED
         # (a steady push: wind) or along/across the deck's path (a lag that turns with the deck on a circle)
@@ -192,16 +177,15 @@ class PursuitLaw:
         ea, ex = ned_to_heading(en, ee, path)
         if integrate and dt is not None and c.ki_per_s3 > 0.0:
             cap = c.integral_max_m_s2 / c.ki_per_s3
-            sat = math.hypot(*self.last_accel) >= G * math.tan(math.radians(max_tilt_deg)) * 0.999
+            sat = math.hypot(*self.last_accel) >= accel_of_tilt_deg(max_tilt_deg) * 0.999
             if not sat:
-                self.integral = (_clamp(self.integral[0] + ea * dt, cap), _clamp(self.integral[1] + ex * dt, cap))
+                self.integral = (clamp(self.integral[0] + ea * dt, cap), clamp(self.integral[1] + ex * dt, cap))
         i_n, i_e = heading_to_ned(c.ki_per_s3 * self.integral[0], c.ki_per_s3 * self.integral[1], path)
         i_f, i_r = ned_to_heading(i_n, i_e, yaw)
         af, ar = ff_f + pf + df + i_f, ff_r + pr + dr + i_r
-        amax = G * math.tan(math.radians(max_tilt_deg))
-        af, ar = _clamp_norm(af, ar, amax) if _finite(af, ar) else (0.0, 0.0)
+        af, ar = bounded_accel(af, ar, max_tilt_deg)
         self.last_accel = (af, ar)
-        return -math.degrees(math.atan(af / G)), math.degrees(math.atan(ar / G))
+        return tilt_deg_of_accel(af, ar)
 
     def _path_angle(self) -> float:
         """Direction of the deck's motion from north (rad), kept while the deck is too slow to have one."""
@@ -220,7 +204,7 @@ class PursuitLaw:
         if sp2 > c.turn_min_speed_m_s ** 2 and old[0] ** 2 + old[1] ** 2 > c.turn_min_speed_m_s ** 2:
             w_raw = math.atan2(old[0] * new[1] - old[1] * new[0], old[0] * new[0] + old[1] * new[1]) / dt
             b = dt / (c.deck_accel_filter_s + dt)
-            self.turn_rate = _clamp(self.turn_rate + b * (w_raw - self.turn_rate), c.turn_rate_max_rad_s)
+            self.turn_rate = clamp(self.turn_rate + b * (w_raw - self.turn_rate), c.turn_rate_max_rad_s)
         else:  # too slow to have a heading: no turn to feed forward
             self.turn_rate *= 1.0 - dt / (c.deck_accel_filter_s + dt)
         self.deck_v = new

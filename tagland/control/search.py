@@ -18,7 +18,8 @@ import numpy as np
 
 from tagland.config.pilot import PilotConfig
 from tagland.control.laws import Steer
-from tagland.control.pursuit import G, _clamp_norm, ned_to_heading
+from tagland.control.planar import bounded_accel, clamp_norm, tilt_deg_of_accel
+from tagland.frames import ned_to_heading
 
 _REACHED_M = 2.0
 _K_POS = 0.6  # 1/s: velocity asked per metre to go
@@ -84,7 +85,7 @@ def steer_to(target_ne, pose, veh, drag, cfg: PilotConfig, altitude_m: float,
     (the frame of the tilt)."""
     d = cfg.deck
     to = np.asarray(target_ne, dtype=float)[:2] - pose.position_ned[:2]
-    vn_des, ve_des = _clamp_norm(_K_POS * to[0], _K_POS * to[1], d.search_speed_m_s)
+    vn_des, ve_des = clamp_norm(_K_POS * to[0], _K_POS * to[1], d.search_speed_m_s)
     tv = np.asarray(target_velocity_ne, dtype=float)[:2]
     if np.all(np.isfinite(tv)):
         vn_des, ve_des = vn_des + float(tv[0]), ve_des + float(tv[1])
@@ -92,7 +93,7 @@ def steer_to(target_ne, pose, veh, drag, cfg: PilotConfig, altitude_m: float,
     a_n = drag.k * vn_des + drag.b[0] + _K_VEL * (vn_des - vn)
     a_e = drag.k * ve_des + drag.b[1] + _K_VEL * (ve_des - ve)
     af, ar = ned_to_heading(a_n, a_e, pose.yaw)
-    af, ar = _clamp_norm(af, ar, G * math.tan(math.radians(d.search_max_tilt_deg)))
+    pitch_deg, roll_deg = tilt_deg_of_accel(*bounded_accel(af, ar, d.search_max_tilt_deg))
     alt = veh.altitude_m if veh.altitude_m is not None else altitude_m
     rate = min(max(_K_ALT * (alt - altitude_m), -cfg.thrust.climb_rate_m_s), 1.0)
-    return Steer(-math.degrees(math.atan(af / G)), math.degrees(math.atan(ar / G)), rate, pose.yaw)
+    return Steer(pitch_deg, roll_deg, rate, pose.yaw)

@@ -17,7 +17,7 @@ from __future__ import annotations
 import math
 
 from tagland.config.pilot import ThrustConfig
-from tagland.control.pursuit import G
+from tagland.control.planar import G
 
 _MAX_DT = 0.2  # longer gaps between steps do not integrate (a paused caller is not an error signal)
 _MIN_COS = 0.5  # tilt compensation capped at 2x (60 deg): never divide by ~0

@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 
 from tagland.config.pilot import pilot_config
 from tagland.control.deck_law import DeckLaw, _tilt
-from tagland.control.pursuit import G
+from tagland.control.planar import G
 from tagland.control.touchdown import YawFollower
 from tagland.frames import heading_to_ned
 

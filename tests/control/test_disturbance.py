@@ -13,7 +13,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from tagland.control.disturbance import DisturbanceObserver
-from tagland.control.pursuit import G
+from tagland.control.planar import G
 
 K = 1.3
 

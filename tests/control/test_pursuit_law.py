@@ -8,11 +8,14 @@ import math
 
 import pytest
 
-from tagland.config.pilot import PRESETS, PursuitConfig, pilot_config
+from tagland.config.pilot import PRESETS, pilot_config
+from tagland.config.pursuit import PursuitConfig
 from tagland.control.mission import State
 from tagland.control.pilot import Pilot
 from tagland.control.touchdown import YawFollower
-from tagland.control.pursuit import DragFit, PursuitLaw, heading_to_ned, ned_to_heading, tilt_accel_ned
+from tagland.control.planar import tilt_accel_ned
+from tagland.control.pursuit import DragFit, PursuitLaw
+from tagland.frames import heading_to_ned, ned_to_heading
 from tagland.types import FlightMode, VehicleState
 
 from ._obs import CX, CY, obs, tag

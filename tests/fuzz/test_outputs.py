@@ -7,7 +7,6 @@ the real process.
 
 from __future__ import annotations
 
-import os
 import random
 import resource
 import signal

@@ -1,7 +1,5 @@
 """`tagland calibrate` on views rendered with a known, distorted camera; its YAML; its bad inputs."""
 
-from pathlib import Path
-
 import cv2
 import numpy as np
 import pytest

@@ -24,7 +24,6 @@ vehicle time t (seconds; the simulator's clock, equal to wall time when served i
 from __future__ import annotations
 
 import dataclasses
-import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
