@@ -22,18 +22,16 @@ from pydantic import Field, ValidationInfo, field_validator, model_validator
 from tagland.config.base import StrictModel
 from tagland.config.faults import FaultSpec
 from tagland.config.target_hint import TargetHintConfig
+from tagland.config.waypoints import AREA_M, MAX_ROVER_SPEED_M_S, load_waypoints  # AREA_M: every position's bound
 
 RoverPath = Literal["circle", "line", "figure8", "random", "waypoints"]
-# Positions stay within this of home (m): the physics integrates in float64 metres around the
-# origin, and 1e12 m (accepted once) left MuJoCo unstable while the run was recorded as a timeout.
-AREA_M = 1000.0
 Profile = Literal["linear", "table"]
 
 
 class ScenarioConfig(StrictModel):
     # --- the rover and its deck (world NED, metres, seconds) ---
     rover_path: RoverPath = Field("circle", description="Path the rover's deck follows.")
-    rover_speed: float = Field(1.0, ge=0.0, le=30.0, description="Deck ground speed, m/s (paper: 1).")
+    rover_speed: float = Field(1.0, ge=0.0, le=MAX_ROVER_SPEED_M_S, description="Deck ground speed, m/s (paper: 1).")
     rover_radius: float = Field(
         5.0, gt=0.0, le=200.0, description="Circle radius / figure-8 lobe radius / half line length, m (paper: 5)."
     )
@@ -43,8 +41,8 @@ class ScenarioConfig(StrictModel):
     rover_max_accel: float | None = Field(
         None, gt=0.0, le=20.0, description="Acceleration and braking limit, m/s^2; set: the rover starts from rest "
         "(None: at speed from t = 0, the paper; 'random' then uses 1.5).")
-    rover_speed_min: float = Field(0.0, ge=0.0, le=30.0, description="'random': slowest cruise speed, m/s (0: stop-and-go too).")
-    rover_speed_max: float | None = Field(None, ge=0.0, le=30.0, description="'random': fastest speed, m/s [default: rover_speed].")
+    rover_speed_min: float = Field(0.0, ge=0.0, le=MAX_ROVER_SPEED_M_S, description="'random': slowest cruise speed, m/s (0: stop-and-go too).")
+    rover_speed_max: float | None = Field(None, ge=0.0, le=MAX_ROVER_SPEED_M_S, description="'random': fastest speed, m/s [default: rover_speed].")
     rover_max_turn_rate: float = Field(30.0, gt=0.0, le=360.0, description="'random': yaw-rate limit, deg/s.")
     rover_waypoints: str | None = Field(None, description="'waypoints': CSV file t,north,east[,yaw_deg] (tagland.config.waypoints).")
     # --- deck motion (a boat, a truck bed): a seeded sum of sinusoids around deck_period_s, peaks as set ---
@@ -118,8 +116,6 @@ class ScenarioConfig(StrictModel):
     @field_validator("rover_waypoints")
     @classmethod
     def _waypoint_file(cls, v, info: ValidationInfo):
-        from tagland.config.waypoints import load_waypoints
-
         if v is None:
             if info.data.get("rover_path") == "waypoints" and not _one_key(info):
                 raise ValueError("rover_path 'waypoints' needs rover_waypoints = FILE.csv")

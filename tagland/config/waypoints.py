@@ -4,8 +4,10 @@ t in seconds since the flight began, strictly increasing, at least two rows; nor
 (world NED, from home); yaw_deg the deck's heading (degrees from north). A relative path is
 relative to the working directory; the scenario stores it resolved (absolute), once, where it is
 validated, so batch workers read the same file. The file is read through the one file boundary
-(`tagland.config.files`: a regular file, at most 8 MiB and 200,000 rows). Problems raise
-ValueError with one line naming the file.
+(`tagland.config.files`: a regular file, at most 8 MiB and 200,000 rows). The track stays within
+`AREA_M` of home and never moves faster than `MAX_ROVER_SPEED_M_S` between two rows, the bounds
+every other rover path has (a row at 1e308 m was accepted once and left MuJoCo unstable, the run
+recorded as a crash). Problems raise ValueError with one line naming the file.
 """
 
 from __future__ import annotations
@@ -21,6 +23,9 @@ from tagland.errors import UserError
 
 MAX_ROWS = 200_000  # a 10 Hz track of 5.5 h
 MAX_BYTES = 8 << 20  # 8 MiB: 200,000 rows of t,north,east,yaw_deg
+# Positions stay within this of home (m): the physics integrates in float64 metres around the origin.
+AREA_M = 1000.0
+MAX_ROVER_SPEED_M_S = 30.0  # the fastest deck any scenario drives (rover_speed's bound)
 
 
 @dataclass(frozen=True)
@@ -68,5 +73,15 @@ def load_waypoints(path: str | Path) -> Waypoints:
     for line, (a, b) in enumerate(zip(t, t[1:]), start=3):
         if b <= a:
             raise ValueError(f"{p}: line {line}: t is not sorted (t must strictly increase: {a:g} then {b:g})")
+    n, e = out["north"], out["east"]
+    for line, (x, y) in enumerate(zip(n, e), start=2):
+        if max(abs(x), abs(y)) > AREA_M:
+            raise ValueError(f"{p}: line {line}: ({x:g}, {y:g}) m is beyond {AREA_M:g} m of home")
+    for line in range(3, len(t) + 2):
+        i = line - 2
+        speed = math.hypot(n[i] - n[i - 1], e[i] - e[i - 1]) / (t[i] - t[i - 1])
+        if speed > MAX_ROVER_SPEED_M_S:
+            raise ValueError(f"{p}: line {line}: the rover would move at {speed:.3g} m/s from the row before "
+                             f"(at most {MAX_ROVER_SPEED_M_S:g})")
     return Waypoints(tuple(t), tuple(out["north"]), tuple(out["east"]),
                      tuple(out["yaw_deg"]) if "yaw_deg" in out else None)

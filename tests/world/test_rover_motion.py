@@ -108,6 +108,9 @@ def test_waypoint_yaw_column_is_followed(tmp_path):
     ("t,north,east\n0,10,0\n5,x,1\n", "line 3"),
     ("t,north,east\n0,10,0\n5,nan,1\n", "not finite"),
     ("", "empty"),
+    ("t,north,east\n0,10,0\n1,1e308,1e308\n", "beyond 1000 m of home"),  # MuJoCo went unstable: a "crash"
+    ("t,north,east\n0,10,0\n1,10,0\n1.01,10.5,0\n", "line 4: the rover would move at 50 m/s"),
+    ("t,north,east\n0,10,0\n1e-300,20,0\n", "m/s from the row before"),
 ])
 def test_bad_waypoint_files_are_one_line_errors(tmp_path, text, needle):
     f = str(tmp_path / "missing.csv") if text is None else _csv(tmp_path, text)
