@@ -9,6 +9,7 @@ log of a flight that stopped).
 from __future__ import annotations
 
 import contextlib
+import glob
 import os
 import shutil
 import signal
@@ -128,11 +129,18 @@ def _signals_held():
         signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
+def _staging_prefix(out_dir: Path) -> str:
+    # The process id in the name: `discard_staged` finds this process's staging directory even when a
+    # stop landed between mkdtemp and the caller holding its name (seen under load: a SIGTERM just
+    # after an import left `.run.partial-*` behind).
+    return f".{out_dir.name}.partial-{os.getpid()}-"
+
+
 def make_staging_dir(out_dir: Path) -> Path:
     """A new hidden directory beside `out_dir`, with the permissions of an ordinary directory."""
     try:
         out_dir.parent.mkdir(parents=True, exist_ok=True)
-        tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.partial-", dir=out_dir.parent))
+        tmp = Path(tempfile.mkdtemp(prefix=_staging_prefix(out_dir), dir=out_dir.parent))
         umask = os.umask(0)
         os.umask(umask)
         os.chmod(tmp, 0o777 & ~umask)  # mkdtemp makes it 0700
@@ -148,7 +156,8 @@ def publish(staging: Path, out_dir: Path) -> None:
     os.replace(staging, out_dir)
 
 
-def discard(staging: Path | None) -> None:
-    if staging is not None:
-        with _signals_held():
+def discard_staged(out_dir: Path) -> None:
+    """Remove what this process staged for `out_dir` and did not publish (nothing, once published)."""
+    with _signals_held():
+        for staging in out_dir.parent.glob(glob.escape(_staging_prefix(out_dir)) + "*"):
             shutil.rmtree(staging, ignore_errors=True)

@@ -26,7 +26,7 @@ from pathlib import Path
 from tagland.config.fly import FlyConfig
 from tagland.errors import UserError
 from tagland.flight.summary import Outcome, write_summary
-from tagland.output_dir import check_out_dir, make_staging_dir, publish
+from tagland.output_dir import check_out_dir, discard_staged, make_staging_dir, publish
 from tagland import stop_signals
 from tagland.companion.mavsdk_link import FlyError, check_connect_url
 
@@ -150,6 +150,8 @@ async def fly_async(cfg: FlyConfig, pilot_factory=None, say=None) -> dict:
         source.close()
         if tmp is not None:  # the flight stopped: keep what was logged, under the requested name
             _salvage(tmp, out)
+        elif out is not None:  # stopped before its staging directory had a name here (or published): none left
+            discard_staged(out)
 
 
 async def _hint_origin(link, hints, cfg: FlyConfig, say) -> None:

@@ -44,7 +44,7 @@ from tagland.flight.flight_log import FlightLog
 from tagland.flight.touchdown_guard import GuardLimits, TouchdownGuard
 from tagland.flight.record import Telemetry
 from tagland.flight.summary import FlightSummary, latency_of, transitions_of, write_summary
-from tagland.output_dir import check_out_dir, discard, make_staging_dir, publish
+from tagland.output_dir import check_out_dir, discard_staged, make_staging_dir, publish
 from tagland.sim.gimbal_camera import FRAME_RATE_HZ
 from tagland.sim.outcome import Judge
 from tagland.sim.world import SimWorld
@@ -112,8 +112,9 @@ def simulate(scenario, out_dir: Path | None = None, *, video: bool = True,
     sc = scenario
     pcfg = pilot_config(sc.controller, sc.profile, {"mission": {"takeoff_altitude_m": sc.start_altitude}}, "scenario")
     out_dir = Path(out_dir) if out_dir is not None else None
-    tmp = make_staging_dir(check_out_dir(out_dir)) if out_dir is not None else None
+    tmp = None
     try:
+        tmp = make_staging_dir(check_out_dir(out_dir)) if out_dir is not None else None
         summary, telem = _fly(sc, pcfg, Pilot, apply_setpoint, build_observation, tmp if video else None,
                               progress, keep_telemetry=tmp is not None,
                               mcap_path=tmp / "flight.mcap" if tmp is not None else None, live=foxglove)
@@ -127,10 +128,10 @@ def simulate(scenario, out_dir: Path | None = None, *, video: bool = True,
             write_figures(telem, tmp, summary)
             write_summary(tmp, summary)
             publish(tmp, out_dir)
-            tmp = None
         return summary
     finally:
-        discard(tmp)
+        if out_dir is not None:
+            discard_staged(out_dir)  # a failed or stopped run's staging directory; none once published
 
 
 def _fly(sc, pcfg, Pilot, apply_setpoint, build_observation, video_dir: Path | None, progress,

@@ -32,7 +32,7 @@ from tagland.flight.flight_log import FlightLog
 from tagland.flight.record import StepRecord, Telemetry
 from tagland.flight.summary import FlightSummary, Outcome, write_summary
 from tagland.types import AttitudeSetpoint, FlightMode, VehicleState
-from tagland.output_dir import check_out_dir, discard, make_staging_dir, publish
+from tagland.output_dir import check_out_dir, discard_staged, make_staging_dir, publish
 from tagland.sim.mavlink.link import parse_link_url
 
 CAMERA_HZ = 30.0
@@ -96,29 +96,29 @@ def serve(
             ap.px4.set(name, value)
         ap.arm_refusal = arm_refusal
     server = MavlinkServer(ap, lambda: kinematics_of(world), link, gcs, ekf_origin_offset_ned=ekf_origin_offset_ned)
-    camera = rover = None
+    camera = rover = tmp = None
+    rng = np.random.default_rng(scenario.seed)
     try:
         camera = CameraStreamServer(camera_url) if camera_url else None
         rover = RoverGnssSender(rover_url, server.frame) if rover_url else None
-    except UserError:
-        server.close()
+        if out is not None:  # every input checked: now a hidden temp dir next to the output
+            tmp = make_staging_dir(out)
+        say(
+            f"tagland sim: serving a PX4 vehicle on {link}" + (f", GCS on {gcs}" if gcs else "")
+            + (f", camera at {camera.url}" if camera else "") + (f", rover GNSS to {rover.url}" if rover else "")
+            + "; waiting for a companion (Ctrl-C to stop)"
+        )
         if camera is not None:
-            camera.close()
+            world.render_camera(rng)  # builds the renderer (ground texture: ~1 s) before the clock starts
+        flight_log = FlightLog.for_sim_world(world, tmp / "flight.mcap") if tmp is not None else None
+        telem = Telemetry(also=[flight_log] if flight_log is not None else ())
+    except BaseException:  # a bad URL, or a stop before the clock started: nothing left open, nothing written
+        for part in (server, camera, rover):
+            if part is not None:
+                part.close()
+        if out is not None:
+            discard_staged(out)
         raise
-    rng = np.random.default_rng(scenario.seed)
-    tmp = None
-    if out is not None:  # every input checked: now a hidden temp dir next to the output
-        tmp = make_staging_dir(out)
-    say(
-        f"tagland sim: serving a PX4 vehicle on {link}" + (f", GCS on {gcs}" if gcs else "")
-        + (f", camera at {camera.url}" if camera else "") + (f", rover GNSS to {rover.url}" if rover else "")
-        + "; waiting for a companion (Ctrl-C to stop)"
-    )
-
-    if camera is not None:
-        world.render_camera(rng)  # builds the renderer (ground texture: ~1 s) before the clock starts
-    flight_log = FlightLog.for_sim_world(world, tmp / "flight.mcap") if tmp is not None else None
-    telem = Telemetry(also=[flight_log] if flight_log is not None else ())
     judge = Judge()
     verdict, ended_at, offboard_t = None, None, None
     t_wall0 = time.monotonic()
@@ -176,8 +176,8 @@ def serve(
     except KeyboardInterrupt:  # Ctrl-C, or SIGTERM / SIGHUP through tagland.stop_signals: outputs still written
         verdict = verdict or Verdict(Outcome.INTERRUPTED, "stopped by Ctrl-C / SIGTERM")
     except BaseException:
-        if tmp is not None:  # a failure of ours: leave nothing half-written
-            discard(tmp)
+        if out is not None:  # a failure of ours: leave nothing half-written
+            discard_staged(out)
         raise
     finally:
         server.close()
@@ -187,41 +187,45 @@ def serve(
             rover.close()
         if flight_log is not None:
             flight_log.close()
-    wall = time.monotonic() - t_wall0
-    td = judge.touchdown
-    judge.verdict = judge.verdict or verdict  # an interruption is the verdict
-    summary = FlightSummary(
-        **judge.summary_fields(world.time),
-        first_detection_s=None,  # the pilot (and its camera) run in the companion
-        time_to_land_s=None,
-        sim_time_s=round(world.time, 3),
-        seed=scenario.seed,
-        scenario=scenario.model_dump(),
-        autopilot_events=[{"t": round(t, 3), "event": e} for t, e in getattr(ap, "events", [])],
-        version=__version__,
-        **effects.summary(),
-        wall_time_s=round(wall, 3),
-        real_time_factor=round(world.time / wall, 2) if wall > 0 else None,
-        realtime={
-            "offboard_to_touchdown_s": round(td["t"] - offboard_t, 3) if td and offboard_t is not None else None,
-            "max_loop_gap_s": round(max_gap, 4),  # longest wall time between two turns of the real-time loop
-            "loop_stalls": stalls,  # (sim time, gap s) of turns more than 0.2 s apart
-            "failsafes": [{"t": f.t, "reason": f.reason, "action": f.action.value} for f in server.failsafes],
-            "setpoints_received": server.attitude_targets,
-            "setpoints_dropped": server.setpoints_dropped,  # received during a link_loss fault
-            **server.input_report(),
-            "px4_parameters": {n: v for n, (v, _) in server.param_table().items()},  # as the run left them
-            "mavlink_url": str(link),
-            "gcs_url": str(gcs) if gcs else None,
-            "camera_url": camera.url if camera else None,
-            "rover_gnss_url": str(rover.url) if rover else None,
-            "rover_gnss_sent": rover.sent if rover else 0,
-        },
-    ).to_dict()
-    if tmp is not None:
-        telem.write_csv(tmp / "telemetry.csv")
-        write_summary(tmp, summary)
-        publish(tmp, out)
+    try:
+        wall = time.monotonic() - t_wall0
+        td = judge.touchdown
+        judge.verdict = judge.verdict or verdict  # an interruption is the verdict
+        summary = FlightSummary(
+            **judge.summary_fields(world.time),
+            first_detection_s=None,  # the pilot (and its camera) run in the companion
+            time_to_land_s=None,
+            sim_time_s=round(world.time, 3),
+            seed=scenario.seed,
+            scenario=scenario.model_dump(),
+            autopilot_events=[{"t": round(t, 3), "event": e} for t, e in getattr(ap, "events", [])],
+            version=__version__,
+            **effects.summary(),
+            wall_time_s=round(wall, 3),
+            real_time_factor=round(world.time / wall, 2) if wall > 0 else None,
+            realtime={
+                "offboard_to_touchdown_s": round(td["t"] - offboard_t, 3) if td and offboard_t is not None else None,
+                "max_loop_gap_s": round(max_gap, 4),  # longest wall time between two turns of the real-time loop
+                "loop_stalls": stalls,  # (sim time, gap s) of turns more than 0.2 s apart
+                "failsafes": [{"t": f.t, "reason": f.reason, "action": f.action.value} for f in server.failsafes],
+                "setpoints_received": server.attitude_targets,
+                "setpoints_dropped": server.setpoints_dropped,  # received during a link_loss fault
+                **server.input_report(),
+                "px4_parameters": {n: v for n, (v, _) in server.param_table().items()},  # as the run left them
+                "mavlink_url": str(link),
+                "gcs_url": str(gcs) if gcs else None,
+                "camera_url": camera.url if camera else None,
+                "rover_gnss_url": str(rover.url) if rover else None,
+                "rover_gnss_sent": rover.sent if rover else 0,
+            },
+        ).to_dict()
+        if tmp is not None:
+            telem.write_csv(tmp / "telemetry.csv")
+            write_summary(tmp, summary)
+            publish(tmp, out)
+    finally:
+        if out is not None:
+            discard_staged(out)  # nothing once published; a second stop while writing leaves nothing either
     return summary
 
 
