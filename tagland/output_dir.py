@@ -58,7 +58,8 @@ def check_out_dir(out_dir: str | Path, resume: str | None = None) -> Path:
     if not probe.is_dir():
         raise UserError(f"--out {out_dir}: {probe} is not a directory")
     try:
-        os.rmdir(tempfile.mkdtemp(prefix=".tagland-probe-", dir=probe))
+        with _signals_held():  # a stop between the two calls would leave the probe behind
+            os.rmdir(tempfile.mkdtemp(prefix=".tagland-probe-", dir=probe))
     except OSError as exc:
         raise UserError(f"--out {out_dir}: cannot write in {probe} ({_why(exc)})") from None
     return out_dir

@@ -2,7 +2,7 @@
 
 Seen under load: a SIGTERM just after `mkdtemp` returned left `.run.partial-*` behind (the
 caller's `finally` had no name to remove). Here the stop is made to land exactly there, for each
-command that stages its outputs; nothing may be left beside `--out`.
+command that stages its outputs; nothing may be left beside `--out` (nor `--out`'s write probe).
 """
 
 from __future__ import annotations
@@ -96,4 +96,21 @@ def test_fly_leaves_nothing_when_stopped_as_it_stages(tmp_path, stop_after_stagi
         stop.set()
         th.join(timeout=1)
         server.close()
+    assert _left(tmp_path) == []
+
+
+def test_a_stop_during_the_write_probe_leaves_no_probe(tmp_path, monkeypatch):
+    import os
+    import signal
+
+    real = tempfile.mkdtemp
+
+    def mkdtemp(*args, **kwargs):
+        made = real(*args, **kwargs)
+        os.kill(os.getpid(), signal.SIGINT)  # Ctrl-C right after the probe directory exists
+        return made
+
+    monkeypatch.setattr(output_dir.tempfile, "mkdtemp", mkdtemp)
+    with pytest.raises(KeyboardInterrupt):
+        output_dir.check_out_dir(tmp_path / "run")
     assert _left(tmp_path) == []
