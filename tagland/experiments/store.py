@@ -79,7 +79,7 @@ def make_row(trial: Trial, summary: dict[str, Any] | None, error: str | None, pl
     summary = _jsonable(summary or {})
     row: dict[str, Any] = {"trial_id": trial.trial_id, "arm": trial.arm, "index": trial.index, "seed": trial.scenario["seed"]}
     for key in plan.varied_keys:
-        row[key] = trial.scenario.get(key, _default(key))
+        row[key] = _value(trial.scenario, key)
     for key in RESULT_COLUMNS:
         row[key] = summary.get(key)
     if error is not None:
@@ -89,10 +89,19 @@ def make_row(trial: Trial, summary: dict[str, Any] | None, error: str | None, pl
     return row
 
 
-def _default(key: str) -> Any:
+def _value(scenario: dict[str, Any], key: str) -> Any:
+    """The trial's `key` as it flew: its own, else its preset's, else the default (a highway batch's rover
+    speed is the preset's 8 m/s, not the paper's 1 m/s: the by-speed groups read this column)."""
     from tagland.config.scenario import ScenarioConfig
+    from tagland.config.scenario_presets import preset_keys
 
-    return ScenarioConfig.model_fields[key].default
+    if key in scenario:
+        return scenario[key]
+    try:
+        preset = preset_keys(scenario["preset"]) if scenario.get("preset") else {}
+    except ValueError:  # an unknown preset: the trial's own validation names it (its error column)
+        preset = {}
+    return preset.get(key, ScenarioConfig.model_fields[key].default)
 
 
 def _cell(value: Any) -> str:

@@ -90,3 +90,12 @@ def test_errors_and_odd_values_are_recorded(tmp_path):
     a, b = store.read_rows(tmp_path)
     assert a["touchdown_offset_m"] == 0.25 and a["time_to_land_s"] is None and a["summary"]["path"] == [0.0, 0.0]
     assert b["outcome"] == store.ERROR_OUTCOME and b["error"] == "RuntimeError: boom"
+
+
+@pytest.mark.parametrize("flags, speed", [([], 8.0), (["rover_speed=3"], 3.0)])
+def test_a_presets_keys_are_recorded_as_its_trials_flew(flags, speed):
+    """The highway preset drives at 8 m/s: its rows (and the report's by-speed groups) say 8, or what --set says."""
+    plan = build_plan(BatchConfig(trials=2, scenario={"preset": "highway"}), set_flags=flags,
+                      compare_flags=["controller=tagland,deck"])
+    rows = [_row(plan, t) for t in plan.trials()]
+    assert [r["rover_speed"] for r in rows] == [speed] * 4
