@@ -14,6 +14,7 @@ import os
 import shutil
 import signal
 import tempfile
+import threading
 from collections.abc import Callable
 from pathlib import Path
 
@@ -117,17 +118,28 @@ def write_text_atomic(path: str | Path, text: str) -> Path:
 
 @contextlib.contextmanager
 def _signals_held():
-    """Hold SIGINT/SIGTERM/SIGHUP while cleaning up, so a second signal cannot leave half of it."""
-    sigs = {signal.SIGINT, signal.SIGTERM, signal.SIGHUP}
-    try:
-        old = signal.pthread_sigmask(signal.SIG_BLOCK, sigs)
-    except (AttributeError, OSError, ValueError):  # no pthread_sigmask on this platform
+    """Hold SIGINT/SIGTERM/SIGHUP while cleaning up, so a second signal cannot leave half of it; a stop that
+    came meanwhile is raised again on the way out.
+
+    Not by the thread's signal mask: a signal sent to the process reaches any thread that does not block
+    it (a served vehicle's link threads, MAVSDK's), and CPython then runs the handler in the main thread
+    all the same. So the handlers themselves are swapped for one that only records. Only the main thread
+    runs handlers: elsewhere nothing can interrupt the clean-up."""
+    if threading.current_thread() is not threading.main_thread():
         yield
         return
+    came: list[int] = []
+    previous = {}
+    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+        if signal.getsignal(sig) is not None:  # (None: a handler not set from Python, left alone)
+            previous[sig] = signal.signal(sig, lambda signum, frame: came.append(signum))
     try:
         yield
     finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+        for signum in dict.fromkeys(came):
+            signal.raise_signal(signum)
 
 
 def _staging_prefix(out_dir: Path) -> str:

@@ -99,18 +99,30 @@ def test_fly_leaves_nothing_when_stopped_as_it_stages(tmp_path, stop_after_stagi
     assert _left(tmp_path) == []
 
 
-def test_a_stop_during_the_write_probe_leaves_no_probe(tmp_path, monkeypatch):
+@pytest.mark.parametrize("to", ["main thread", "another thread"])
+def test_a_stop_during_the_write_probe_leaves_no_probe(tmp_path, monkeypatch, to):
+    """A signal sent to the process reaches any of its threads (a served vehicle's, MAVSDK's), and CPython
+    runs the handler in the main thread all the same: holding it by the main thread's mask did not hold it."""
     import os
     import signal
+    import threading
+    import time
 
+    done = threading.Event()
+    other = threading.Thread(target=done.wait, daemon=True)
+    other.start()
     real = tempfile.mkdtemp
 
     def mkdtemp(*args, **kwargs):
-        made = real(*args, **kwargs)
-        os.kill(os.getpid(), signal.SIGINT)  # Ctrl-C right after the probe directory exists
+        made = real(*args, **kwargs)  # Ctrl-C right after the probe directory exists
+        signal.pthread_kill(other.ident, signal.SIGINT) if to == "another thread" else os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(0.05)  # time for the other thread to take it; the main thread's next check then runs the handler
         return made
 
     monkeypatch.setattr(output_dir.tempfile, "mkdtemp", mkdtemp)
-    with pytest.raises(KeyboardInterrupt):
-        output_dir.check_out_dir(tmp_path / "run")
+    try:
+        with pytest.raises(KeyboardInterrupt):  # held, then raised once the probe is gone
+            output_dir.check_out_dir(tmp_path / "run")
+    finally:
+        done.set()
     assert _left(tmp_path) == []
