@@ -13,6 +13,14 @@ the board, which hides them where it covers them. Both textures are precomputed 
 (factor 2, INTER_AREA) and the level is picked from the image's pixels per metre at the plane, so
 the board neither aliases at 8 m nor blurs at 0.3 m (board level: 2 texels per pixel). A camera
 with lens distortion gets the pinhole image remapped through its distortion (one cv2.remap).
+
+`extent=(x1, y1)` renders only the frame's top-left part, for a reader that needs no more (a batch
+trial's tracking detector reads its region of interest and nothing else): the same bytes in
+[0:y1, 0:x1] as the whole frame. Only a top-left part can be exact: OpenCV 5's warp casts the
+homography to float32 and evaluates each dst pixel (x, y) from its own row and column, so any other
+origin (a shifted homography) rounds ~0.1 % of the pixels one grey level differently; and it takes
+a scalar path (other rounding) for a row's last pixels past a multiple of the SIMD width, so the
+part's width is a multiple of `EXTENT_COLUMNS`. `tests/vision/test_render.py` holds it to the bytes.
 """
 
 from __future__ import annotations
@@ -40,6 +48,7 @@ BOARD_MIN_LEVEL_PX_PER_M = 10.0
 # pixel) blurs the tag by the level's box filter plus the bilinear warp (~1.5 px): the 0.5 m tag
 # was then found in 40 % of frames at 10 m (10 px) instead of 92 % (measured, 40 random frames).
 BOARD_SUPERSAMPLE = 2.0
+EXTENT_COLUMNS = 64  # a part's width is a multiple of this (of every SIMD width's 2 x lanes), or the frame's
 
 
 DECOY_CARD = 1.5  # a decoy card's side / its tag's black edge (the white quiet zone is 1.25)
@@ -174,12 +183,15 @@ class PlanarRenderer:
         return np.array([[-delta[2], 0.0, delta[0]], [0.0, -delta[2], delta[1]], [0.0, 0.0, 1.0]])
 
     def render(self, cam_position_ned, R_world_from_camera, deck_pose, *, rng=None, noise_std: float = 0.0,
-               blur_px: float = 0.0, exposure: float = 1.0, decoys: tuple[GroundTag, ...] = ()) -> np.ndarray:
+               blur_px: float = 0.0, exposure: float = 1.0, decoys: tuple[GroundTag, ...] = (),
+               extent: tuple[int, int] | None = None) -> np.ndarray:
         """Grey uint8 (H, W) frame. deck_pose = (north, east, down of the board's top centre, yaw[, roll,
-        pitch]), rad, the deck's ZYX angles in world NED."""
+        pitch]), rad, the deck's ZYX angles in world NED. extent (x1, y1): only the top-left part of at
+        least x1 columns and y1 rows (the whole frame's pixels there, byte for byte; module docstring)."""
         import cv2
 
-        W, H = self._pin.width, self._pin.height
+        full_shape = (self._pin.height, self._pin.width)
+        W, H = self._extent(extent, blur_px)
         C = np.asarray(cam_position_ned, dtype=np.float64).reshape(3)
         R = np.asarray(R_world_from_camera, dtype=np.float64).reshape(3, 3)
         RK = R @ self._Kinv  # pixel -> NED ray
@@ -197,7 +209,7 @@ class PlanarRenderer:
             S = np.array([[0.0, ppm, 0.0], [ppm, 0.0, 0.0], [0.0, 0.0, 1.0]])  # (n, e) -> (u = e, v = n)
             Hg = S @ self._plane_map(delta) @ RK
             img = cv2.warpPerspective(tex, Hg, (W, H), flags=flags, borderMode=cv2.BORDER_WRAP)
-            sky = None if np.all(dz_corners > 1e-9) else self._sky_mask(RK)
+            sky = None if np.all(dz_corners > 1e-9) else self._sky_mask(RK)[:H, :W]
         for tag in decoys:
             card, levels = self._card(tag)
             self._draw_plane(img, C, R, RK, (tag.north, tag.east, 0.0, tag.yaw), flags, card, levels)
@@ -207,7 +219,18 @@ class PlanarRenderer:
         if self._maps is not None:
             img = cv2.remap(img, self._maps[0], self._maps[1], cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT,
                             borderValue=SKY_GREY)
-        return _imperfections(img, rng, noise_std, blur_px, exposure)
+        return _imperfections(img, rng, noise_std, blur_px, exposure, full_shape)
+
+    def _extent(self, extent: tuple[int, int] | None, blur_px: float) -> tuple[int, int]:
+        """(W, H) to render for `extent`: the box blur reads up to its size beyond a pixel, so the part
+        keeps that margin (or reaches the frame's own edge); the width rounded up to EXTENT_COLUMNS."""
+        W, H = self._pin.width, self._pin.height
+        if extent is None or self._maps is not None:  # the lens remap reads the pinhole image anywhere
+            return W, H
+        k = int(round(blur_px))
+        margin = k if k >= 2 else 0
+        x1, y1 = int(extent[0]) + margin, int(extent[1]) + margin
+        return min(W, -(-max(x1, 1) // EXTENT_COLUMNS) * EXTENT_COLUMNS), min(H, max(y1, 1))
 
     def _card(self, tag: GroundTag) -> tuple[Board, list]:
         key = (tag.tag_id, tag.size_m)
@@ -223,6 +246,7 @@ class PlanarRenderer:
         import cv2
 
         n, e, d, yaw, *tilt = (float(v) for v in pose)
+        part_h, part_w = img.shape  # the whole frame, or its top-left part (render's extent)
         Rz = yaw_matrix(yaw) if not any(tilt) else euler_to_R(tilt[0], tilt[1], yaw)  # world NED <- plane
         delta = Rz.T @ (C - np.array([n, e, d]))  # the camera in the plane's frame (z down)
         if delta[2] >= -1e-6:
@@ -241,14 +265,20 @@ class PlanarRenderer:
         else:
             x0, y0, x1, y1 = 0, 0, W, H
             zmin = 0.05
+        if x0 >= part_w or y0 >= part_h:
+            return  # none of it inside the part rendered
         ppm, tex = _pick(levels, BOARD_SUPERSAMPLE * self._pin.fx / max(zmin, 1e-3))
         b = board
         T = np.array([[0.0, ppm, b.width_m / 2 * ppm - 0.5], [-ppm, 0.0, b.length_m / 2 * ppm - 0.5], [0, 0, 1.0]])
         shift = np.array([[1.0, 0.0, x0], [0.0, 1.0, y0], [0.0, 0.0, 1.0]])
         Hb = T @ self._plane_map(delta) @ Rz.T @ RK @ shift  # roi pixel -> plane texture pixel
-        roi = np.ascontiguousarray(img[y0:y1, x0:x1])
+        # warped into the whole frame's box (so the same pixels), of which a part keeps its share
+        inside = img[y0:y1, x0:x1]
+        h, w = inside.shape
+        roi = np.zeros((y1 - y0, x1 - x0), np.uint8)
+        roi[:h, :w] = inside
         cv2.warpPerspective(tex, Hb, (x1 - x0, y1 - y0), dst=roi, flags=flags, borderMode=cv2.BORDER_TRANSPARENT)
-        img[y0:y1, x0:x1] = roi
+        inside[:] = roi[:h, :w]
 
     def _sky_mask(self, RK: np.ndarray) -> np.ndarray:
         W, H = self._pin.width, self._pin.height
@@ -273,8 +303,10 @@ def _lens_maps(camera: CameraModel, max_scale: float = 3.0):
     return pin, (mx, my)
 
 
-def _imperfections(img: np.ndarray, rng, noise_std: float, blur_px: float, exposure: float) -> np.ndarray:
-    """Exposure gain, defocus-like box blur of `blur_px` px, Gaussian noise (grey levels std)."""
+def _imperfections(img: np.ndarray, rng, noise_std: float, blur_px: float, exposure: float,
+                   full_shape: tuple[int, int] | None = None) -> np.ndarray:
+    """Exposure gain, defocus-like box blur of `blur_px` px, Gaussian noise (grey levels std).
+    full_shape: of the whole frame when `img` is its top-left part (the noise is that frame's)."""
     import cv2
 
     if exposure != 1.0:
@@ -284,7 +316,8 @@ def _imperfections(img: np.ndarray, rng, noise_std: float, blur_px: float, expos
         img = cv2.blur(img, (k, k))
     if noise_std > 0.0:
         rng = rng if rng is not None else np.random.default_rng(0)
-        noise = _noise_window(rng, img.shape) * np.float32(noise_std)
+        h, w = img.shape
+        noise = _noise_window(rng, full_shape or img.shape)[:h, :w] * np.float32(noise_std)
         img = cv2.convertScaleAbs(img.astype(np.float32) + noise)  # rounds and saturates to 0..255
     return img
 

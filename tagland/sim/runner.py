@@ -67,14 +67,18 @@ def _make_detector(board, acquire_every: int = 1):
 
 
 class _Frames:
-    """30 Hz frame clock: poses captured at frame times, rendered on demand (once each)."""
+    """30 Hz frame clock: poses captured at frame times, rendered on demand (once each).
 
-    def __init__(self, world: SimWorld, seed: int, keep: int = 64):
-        self.world, self.seed, self.keep = world, seed, keep
+    whole=False (a batch trial: no flight log, no video): the detector's frames are rendered only as
+    far as its region search reads them (a top-left part, the whole frame's bytes; see render.py)."""
+
+    def __init__(self, world: SimWorld, seed: int, keep: int = 64, whole: bool = True):
+        self.world, self.seed, self.keep, self.whole = world, seed, keep, whole
         self.period = 1.0 / FRAME_RATE_HZ
         self.next_index = 0
         self.poses: dict[int, tuple] = {}
         self.images: dict[int, np.ndarray] = {}
+        self.parts: dict[int, np.ndarray] = {}  # top-left parts of frames not rendered whole
         self.in_use: int | None = None  # the frame the pilot sees (kept however old: a frozen camera repeats it)
 
     def capture_due(self, t: float, still_needed: Callable[[], int | None] = lambda: None) -> int | None:
@@ -90,15 +94,43 @@ class _Frames:
             for old in [i for i in self.poses if i < keep_from and i != self.in_use]:
                 self.poses.pop(old, None)
                 self.images.pop(old, None)
+                self.parts.pop(old, None)
             return k
         return None
 
     def image(self, k: int) -> np.ndarray:
         if k not in self.images:
-            _, pos, R, deck = self.poses[k]
-            rng = np.random.default_rng([self.seed, 1, k])  # same noise whether or not a video is made
-            self.images[k] = self.world.render_at(pos, R, deck, rng=rng)
+            self.images[k] = self._render(k)
         return self.images[k]
+
+    def for_detector(self, k: int):
+        """Frame k as the tracking detector takes it: the image, or a `_FrameOnDemand` (whole=False)."""
+        return self.image(k) if self.whole or k in self.images else _FrameOnDemand(self, k)
+
+    def top_left(self, k: int, x1: int, y1: int) -> np.ndarray:
+        img = self.images.get(k, self.parts.get(k))
+        if img is None or img.shape[0] < y1 or img.shape[1] < x1:
+            img = self.parts[k] = self._render(k, (x1, y1))
+        return img
+
+    def _render(self, k: int, extent: tuple[int, int] | None = None) -> np.ndarray:
+        _, pos, R, deck = self.poses[k]
+        rng = np.random.default_rng([self.seed, 1, k])  # same noise whether or not a video is made
+        return self.world.render_at(pos, R, deck, rng=rng, extent=extent)
+
+
+class _FrameOnDemand:
+    """`tagland.vision.tracking.FrameOnDemand` of one captured frame."""
+
+    def __init__(self, frames: _Frames, k: int):
+        self.frames, self.k = frames, k
+        self.shape = (frames.world.camera.height, frames.world.camera.width)
+
+    def top_left(self, x1: int, y1: int) -> np.ndarray:
+        return self.frames.top_left(self.k, x1, y1)
+
+    def full(self) -> np.ndarray:
+        return self.frames.image(self.k)
 
 
 def simulate(scenario, out_dir: Path | None = None, *, video: bool = True,
@@ -140,7 +172,7 @@ def _fly(sc, pcfg, Pilot, apply_setpoint, build_observation, video_dir: Path | N
     world.build_renderer()  # camera, board
     pilot = Pilot(pcfg)
     detect = _make_detector(world.board)
-    frames = _Frames(world, sc.seed)
+    frames = _Frames(world, sc.seed, whole=video_dir is not None or mcap_path is not None or live)
     log = FlightLog.for_sim_world(world, mcap_path, live) if mcap_path is not None or live else None
     # nothing writes a batch trial's rows: none are built
     telem = Telemetry(also=[log] if log is not None else ()) if keep_telemetry or log is not None else None
@@ -185,7 +217,7 @@ def _run(sc, pcfg, world, pilot, detect, frames, telem, log, apply_setpoint, bui
             cap = lf.stamp  # the driver's stamp, not the true capture time
             if lf.k != used["k"]:
                 frames.in_use = lf.content
-                used["k"], used["dets"] = lf.k, [] if lf.lost else detect(frames.image(lf.content), cap)
+                used["k"], used["dets"] = lf.k, [] if lf.lost else detect(frames.for_detector(lf.content), cap)
                 pilot_dets[lf.k] = used["dets"]
                 if not lf.lost:
                     fresh[:] = [lf]

@@ -383,8 +383,9 @@ class SimWorld:
             self.camera, self.board = self._renderer.camera, self._renderer.board
             self.decoys = place_decoys(self.scenario, self.path, self.board)
 
-    def render_at(self, cam_pos, R_wc, deck_pose, rng=None) -> np.ndarray:
+    def render_at(self, cam_pos, R_wc, deck_pose, rng=None, extent: tuple[int, int] | None = None) -> np.ndarray:
+        """The frame seen from this pose; extent (x1, y1): only its top-left part (PlanarRenderer.render)."""
         self.build_renderer()
         sc = self.scenario
         return self._renderer.render(cam_pos, R_wc, deck_pose=deck_pose, rng=rng, noise_std=sc.image_noise,
-                                     blur_px=sc.image_blur, exposure=sc.exposure, decoys=self.decoys)
+                                     blur_px=sc.image_blur, exposure=sc.exposure, decoys=self.decoys, extent=extent)

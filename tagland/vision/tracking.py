@@ -13,6 +13,8 @@ ROI search finds what it would find, for a fraction of its cost.
 
 from __future__ import annotations
 
+from typing import Protocol
+
 import numpy as np
 
 from tagland.types import Detection
@@ -20,6 +22,18 @@ from tagland.vision.board import Board
 from tagland.vision.detector import TagDetector, sort_detections
 
 DECIMATIONS = (1.0, 1.5, 2.0, 3.0, 4.0)
+
+
+class FrameOnDemand(Protocol):
+    """A frame rendered only as far as it is read (a batch trial's: nothing but this detector reads it)."""
+
+    shape: tuple[int, int]  # (rows, columns) of the whole frame
+
+    def top_left(self, x1: int, y1: int) -> np.ndarray:
+        """An image whose rows [0:y1] and columns [0:x1] are the frame's (it may hold more)."""
+
+    def full(self) -> np.ndarray:
+        """The whole frame."""
 
 
 class TrackingDetector:
@@ -102,8 +116,10 @@ class TrackingDetector:
 
     # -- detection ----------------------------------------------------------------------------------
 
-    def detect(self, gray: np.ndarray, t: float | None = None) -> list[Detection]:
-        """Detections of one frame (same conventions as TagDetector.detect). `t`: capture time, s."""
+    def detect(self, gray: np.ndarray | FrameOnDemand, t: float | None = None) -> list[Detection]:
+        """Detections of one frame (same conventions as TagDetector.detect). `t`: capture time, s.
+        `gray` may be a FrameOnDemand: a region search then renders no more than the frame's top-left
+        part that holds the region."""
         self._frame += 1
         dt = 1.0 if t is None or self._last_t is None else max(t - self._last_t, 0.0)
         found: list[Detection] = []
@@ -116,10 +132,11 @@ class TrackingDetector:
             if (x1 - x0) * (y1 - y0) > self.max_roi_fraction * w * h:
                 x0, y0, x1, y1 = 0, 0, w, h  # the crop would save little: whole frame, ROI decimation
             self.last_roi = (x0, y0, x1, y1)
-            found = self._detector(dec).detect_raw(gray[y0:y1, x0:x1], (x0, y0))
+            img = gray if isinstance(gray, np.ndarray) else gray.top_left(x1, y1)
+            found = self._detector(dec).detect_raw(img[y0:y1, x0:x1], (x0, y0))
             self.last_mode = "roi"
         if not found and (roi is not None or self._untracked % self.acquire_every == 0):
-            found = self._full.detect_raw(gray)
+            found = self._full.detect_raw(gray if isinstance(gray, np.ndarray) else gray.full())
             self.last_mode = "roi+full" if roi is not None else "full"
         elif not found:
             self.last_mode = "none"

@@ -142,3 +142,25 @@ def test_lens_distortion_is_rendered(camera, board):
         assert np.max(np.abs(d.corners - expected)) < 0.5
         pinhole = _project_board_corner(camera, cam, R, deck, d.tag_id, board)
         assert np.max(np.abs(pinhole - expected)) > 2.0  # the lens really moved it
+
+
+@settings(max_examples=40, deadline=None)
+@given(x1=st.integers(1, 640), y1=st.integers(1, 480), height=st.floats(0.3, 9.0), north=st.floats(-3.0, 3.0),
+       east=st.floats(-3.0, 3.0), yaw=st.floats(-np.pi, np.pi), tilt=st.floats(-0.5, 0.5),
+       deck_roll=st.floats(-0.2, 0.2), blur=st.sampled_from([0, 2, 3, 4]), noise=st.sampled_from([0.0, 3.0]),
+       exposure=st.sampled_from([1.0, 1.3]), seed=st.integers(0, 2**16))
+def test_a_top_left_part_is_the_whole_frames_pixels(renderer, x1, y1, height, north, east, yaw, tilt, deck_roll, blur,
+                                                   noise, exposure, seed):
+    """render(extent=(x1, y1)) has the whole frame's bytes in [0:y1, 0:x1], with every imperfection and a
+    decoy, wherever the board falls (inside the part, across its edge, outside it): the batch's tracking
+    detector reads such parts, and a trial must fly as `tagland sim` flies the same seed."""
+    from tagland.sim.render import GroundTag
+
+    c, s = np.cos(tilt), np.sin(tilt)
+    R = nadir_rotation(yaw) @ np.array([[1, 0, 0], [0, c, -s], [0, s, c]])
+    args = ([north, east, -0.4 - height], R, (0.0, 0.0, -0.4, 0.3, deck_roll, 0.0))
+    kw = dict(noise_std=noise, blur_px=blur, exposure=exposure, decoys=(GroundTag(3, 0.3, 1.5, -2.0, 0.4),))
+    whole = renderer.render(*args, rng=np.random.default_rng(seed), **kw)
+    part = renderer.render(*args, rng=np.random.default_rng(seed), extent=(x1, y1), **kw)
+    assert part.shape[0] >= y1 and part.shape[1] >= x1
+    assert np.array_equal(part[:y1, :x1], whole[:y1, :x1])

@@ -7,13 +7,19 @@ from tagland.vision.detector import TagDetector
 from tagland.vision.tracking import TrackingDetector
 
 
-def _descent(renderer, n, h0=8.0, h1=0.7):
+def _descent_poses(n, h0=8.0, h1=0.7):
+    """(t, camera position, R_world_from_camera, deck pose) of a descent over the paper's circle."""
     for k in range(n):
         s, t = k / n, k / 30.0
         h = h0 + (h1 - h0) * s
         deck = (5 * np.cos(t / 5), 5 * np.sin(t / 5), -0.5, t / 5 + np.pi / 2)  # the paper's circle
         cam = [deck[0] + 0.3 * h * np.sin(3 * t), deck[1] + 0.25 * h * np.cos(4 * t), -0.5 - h]
-        yield t, renderer.render(cam, nadir_rotation(0.1 * np.sin(t)), deck)
+        yield t, cam, nadir_rotation(0.1 * np.sin(t)), deck
+
+
+def _descent(renderer, n, h0=8.0, h1=0.7):
+    for t, cam, R, deck in _descent_poses(n, h0, h1):
+        yield t, renderer.render(cam, R, deck)
 
 
 def test_tracking_finds_what_full_frame_finds(renderer, board):
@@ -63,3 +69,36 @@ def test_acquire_every_n_searches_the_full_frame_on_every_nth_untracked_call(ren
     assert [m for _, m in modes[:5]] == ["full", "none", "none", "full", "none"]
     assert modes[5] == (False, "none")  # the board is back, found at the next acquisition call
     assert modes[6] == (True, "full") and modes[7:] == [(True, "roi"), (True, "roi")]
+
+
+class _Rendered:
+    """A FrameOnDemand over one pose: renders the top-left part asked for, records what was asked."""
+
+    def __init__(self, renderer, cam, R, deck):
+        self.renderer, self.args, self.asked = renderer, (cam, R, deck), []
+        self.shape = (renderer.camera.height, renderer.camera.width)
+
+    def top_left(self, x1, y1):
+        self.asked.append((x1, y1))
+        return self.renderer.render(*self.args, extent=(x1, y1))
+
+    def full(self):
+        self.asked.append("full")
+        return self.renderer.render(*self.args)
+
+
+def test_a_frame_on_demand_is_detected_as_the_whole_frame_and_rendered_only_as_far_as_the_region(renderer, board):
+    """The batch's detector takes frames it renders on demand (sim/runner.py): the same detections as
+    the whole frames, and a region search asks for no more than the top-left part holding its region."""
+    whole, parts = TrackingDetector(board), TrackingDetector(board)
+    asked = []
+    for t, cam, R, deck in _descent_poses(60):
+        img, frame = renderer.render(cam, R, deck), _Rendered(renderer, cam, R, deck)
+        A, B = whole.detect(img, t), parts.detect(frame, t)
+        assert whole.last_mode == parts.last_mode and whole.last_roi == parts.last_roi
+        assert [(d.tag_id, d.corners.tobytes()) for d in A] == [(d.tag_id, d.corners.tobytes()) for d in B]
+        if parts.last_mode == "roi":
+            x0, y0, x1, y1 = parts.last_roi
+            assert frame.asked == [(x1, y1)]
+            asked.append(x1 * y1 / (img.shape[0] * img.shape[1]))
+    assert len(asked) >= 50 and min(asked) < 0.5  # regions searched, some in well under half the frame
