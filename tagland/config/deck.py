@@ -167,6 +167,21 @@ class DeckLawConfig(StrictModel):
                                  "long: go around, s.")
     go_around_below_m: float = Field(3.0, gt=0.0, le=50.0, description="Go-arounds are judged below this height, m.")
     go_around_final_min_m: float = Field(0.4, ge=0.0, le=10.0, description="In the final approach, not below this.")
+    contact_check_min_m: float = Field(0.3, ge=0.0, le=10.0, description="In the final approach, below "
+                                       "go_around_final_min_m, the contact across the deck (tagland.control."
+                                       "deck_contact) is judged down to this camera height, m: the skids are ~0.1 m "
+                                       "below it at a lean, and a 1 m/s descent stops within ~0.2 m.")
+    contact_across_max_m: float = Field(0.25, gt=0.0, le=20.0, description="... balk when the skids are predicted "
+                                        "to meet the deck, or to come to rest on it, farther than this across its "
+                                        "centre line, m: contacts 0.24-0.44 m across, sliding outwards, rolled over the "
+                                        "side edge (half width 0.5 m; the skids reach 0.14 m further out).")
+    contact_slide_s: float = Field(0.25, ge=0.0, le=5.0, description="... where they come to rest: the speed across "
+                                   "at contact carried on this long (the touchdown levels for up to 0.5 s, the "
+                                   "skids' friction stops them), s.")
+    contact_horizon_s: float = Field(0.6, gt=0.0, le=10.0, description="... the contact predicted at most this far "
+                                     "ahead (the relative velocity changes: further out it is no prediction), s.")
+    contact_min_rate_m_s: float = Field(0.5, gt=0.0, le=5.0, description="... the time to contact taken at least at "
+                                        "this descent rate (just after the commit the vehicle still hangs), m/s.")
     go_around_offset_factor: float = Field(3.0, gt=1.0, le=20.0, description="Go around when the offset passes "
                                            "this x the gate radius.")
     go_around_sigma_m: float = Field(0.35, gt=0.0, le=10.0, description="... or the position sigma passes this, m.")

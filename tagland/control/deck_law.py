@@ -22,7 +22,10 @@ sigmas lies within r = gate_radius + gate_radius_per_m x h, none beyond 2 r. Ver
   leans little beyond what keeping pace needs, no gust blows beyond the steady wind, and the tilt
   needed to keep pace is one the airframe can touch down with (tagland.control.airframe);
 - go around from the final approach (above `go_around_final_min_m`) when the predicted touchdown
-  drifts off or the deck slides under the vehicle faster than `final_abort_rel_speed_m_s`;
+  drifts off or the deck slides under the vehicle faster than `final_abort_rel_speed_m_s`; below it,
+  down to `contact_check_min_m`, balk when the skids would meet the deck, or slide on to rest, too
+  far across it (tagland.control.deck_contact; the final approach's lean also gives back the push the
+  descent takes away, deck_contact.descent_accel);
 - go around below `go_around_below_m` when the deck outruns the vehicle (offset beyond
   `go_around_offset_factor` gate radii, or relative speed beyond `go_around_rel_speed_m_s`), or its
   estimate grows too uncertain: the go-around climbs to `reapproach_height_m` while following (leaning
@@ -46,6 +49,7 @@ from tagland.config.pilot import PilotConfig
 from tagland.control.airframe import TouchdownTilt
 from tagland.control.deck_chase import DeckChase
 from tagland.control.deck_commit import commit_reason, final_off_reason
+from tagland.control.deck_contact import contact_reason, descent_accel
 from tagland.control.deck_tracker import DeckTracker
 from tagland.control.deck_yaw import DeckYaw
 from tagland.control.disturbance import DisturbanceObserver
@@ -68,6 +72,8 @@ class DeckLaw:
         self.chase = DeckChase(cfg.deck.chase_speed_sigma_m_s)
         self.yaw = DeckYaw(cfg.deck)
         self.touchdown_tilt = TouchdownTilt(cfg.airframe)
+        # the camera's height above the deck when the skids meet it, level
+        self._contact_h = -cfg.airframe.skid_bottom_z_m - cfg.estimator.camera_offset_frd_m[2]
         self.reset()
 
     def reset(self) -> None:
@@ -170,11 +176,10 @@ class DeckLaw:
                 out["go_around"], self._climb_to = ga
             elif g["h"] < desc.final_height_m + d.commit_above_m and (why := self._commit_reason(g, veh)) is not None:
                 out["final_trigger"] = why
-        elif state is State.FINAL and g["h"] > d.go_around_final_min_m:
-            if (ga := self._go_around_reason(g, t)) is not None:
-                out["go_around"], self._climb_to = ga
-            elif (why := self._final_off_reason(g)) is not None:  # the deck is still under the vehicle: a balk
-                out["go_around"], self._climb_to = why, d.balk_height_m
+        elif state is State.FINAL and g["h"] > d.go_around_final_min_m and (ga := self._go_around_reason(g, t)):
+            out["go_around"], self._climb_to = ga
+        elif state is State.FINAL and g["h"] > d.contact_check_min_m and (why := self._final_off_reason(g)):
+            out["go_around"], self._climb_to = why, d.balk_height_m  # the deck is still under the vehicle: a balk
         elif state is State.GO_AROUND and g["h"] >= self._climb_to - 0.3 and g["dist"] < g["r_ok"]:
             out["resume"] = f"at {g['h']:.1f} m, {g['dist']:.2f} m from the deck centre"
         return Verdicts(**out)
@@ -199,7 +204,10 @@ class DeckLaw:
         return commit_reason(g, veh, self.config.deck, g["limit"], self._gust(), math.hypot(*self.drag.b[:2]))
 
     def _final_off_reason(self, g: dict) -> str | None:
-        return final_off_reason(g, self.config.deck)
+        d = self.config.deck
+        if g["h"] > d.go_around_final_min_m:
+            return final_off_reason(g, d)
+        return contact_reason(g, d, self._contact_h)  # below, only how the skids would meet the deck
 
     def entered(self, state, before, veh, t: float) -> None:
         if state is State.FINAL:
@@ -232,7 +240,7 @@ class DeckLaw:
         return heading_to_ned(c.ki_per_s3 * ia, c.ki_per_s3 * ix, est.heading_rad)
 
     def _pursue(self, g: dict, veh, max_tilt_deg: float, yaw: float, integrate: bool = True,
-                touchdown: TouchdownTilt | None = None) -> tuple[float, float]:
+                touchdown: TouchdownTilt | None = None, descent: tuple | None = None) -> tuple[float, float]:
         """(pitch_deg, roll_deg) that follows the deck, in the heading frame of the yaw setpoint `yaw` sent with it;
         with `touchdown`, never leaning more than the airframe touches down with in the lean's direction."""
         c = self.config.deck
@@ -249,6 +257,8 @@ class DeckLaw:
         bn, be = self._push()
         a_n = k * vdn + bn + an + pn + c.kd_per_s * g["v_rel"][0] + i_n
         a_e = k * vde + be + ae + pe + c.kd_per_s * g["v_rel"][1] + i_e
+        if descent is not None:
+            a_n, a_e = descent_accel(a_n, a_e, *descent)
         return _tilt(a_n, a_e, yaw, max_tilt_deg, touchdown)
 
     def _push(self) -> tuple[float, float]:
@@ -293,11 +303,15 @@ class DeckLaw:
             return Steer(0.0, 0.0, self.config.deck.fast_rate_m_s)
         # committed: never lean more than the airframe touches down with (the body would meet the deck first),
         # nor more than keeping pace needs plus a correction: a skid meeting the deck at a steep lean tips it
-        d = self.config.deck
-        lim = min(self.config.grid.max_tilt_deg, g["need"] + d.final_correction_tilt_deg)
+        # the lean's push the descent takes away given back (tagland.control.deck_contact.descent_accel)
+        d, rate = self.config.deck, self._final_rate(t)
+        vz = veh.vz if veh.vz is not None and math.isfinite(veh.vz) else 0.0
+        desc = (self.drag.k, vz, d.final_accel_m_s2 if rate < d.fast_rate_m_s else 0.0)
+        need = math.degrees(math.atan(math.hypot(*descent_accel(*g["need_ne"], *desc)) / G))
+        lim = min(self.config.grid.max_tilt_deg, need + d.final_correction_tilt_deg)
         yaw = self._yaw(g)
-        pitch, roll = self._pursue(g, veh, lim, yaw, touchdown=self.touchdown_tilt)
-        return Steer(pitch, roll, self._final_rate(t), yaw)
+        pitch, roll = self._pursue(g, veh, lim, yaw, touchdown=self.touchdown_tilt, descent=desc)
+        return Steer(pitch, roll, rate, yaw)
 
     def _final_rate(self, t: float) -> float:
         """The downward speed asked in the final approach: ramped up from the commit's at `final_accel_m_s2`."""

@@ -16,9 +16,10 @@ from tagland.control.deck_law import DeckLaw
 LIMIT = 30.0  # the touchdown tilt in the lean's direction (tagland.control.airframe), deg
 
 
-def _g(e=(0.0, 0.0), v_rel=(0.0, 0.0), h=0.9, sigma=0.03, need=5.0, age=0.1):
+def _g(e=(0.0, 0.0), v_rel=(0.0, 0.0), h=0.9, sigma=0.03, need=5.0, age=0.1, vz=0.5):
     est = SimpleNamespace(heading_rad=0.3, covariance=np.zeros((8, 8)))
-    return dict(est=est, e=e, v_rel=v_rel, h=h, sigma=sigma, need=need, limit=LIMIT, age=age)
+    pose = SimpleNamespace(yaw=0.0, velocity_ned=(0.0, 0.0, vz))
+    return dict(est=est, pose=pose, e=e, v_rel=v_rel, h=h, sigma=sigma, need=need, limit=LIMIT, age=age)
 
 
 def _veh(roll_deg=0.0, pitch_deg=0.0):

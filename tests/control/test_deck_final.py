@@ -33,7 +33,7 @@ def test_the_final_descent_ramps_up_from_the_commits_speed():
 def _geometry(h, **kw):
     from tests.control.test_deck_commit import _g
 
-    return _g(h=h, **kw) | dict(r_ok=0.5, dist=0.0, pose=SimpleNamespace(yaw=0.0))
+    return _g(h=h, **kw) | dict(r_ok=0.5, dist=0.0)
 
 
 def test_a_calm_deck_is_committed_to_on_the_way_down_and_the_settle_crosses_the_final_height():
