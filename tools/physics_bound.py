@@ -72,16 +72,19 @@ def tilt_for(a_ne: tuple[float, float], air_ne: tuple[float, float]) -> tuple[fl
 
 
 def _path_points(sc: dict, n: int = 72):
-    """(deck velocity NE, its acceleration NE, heading rad) around the deck's path, steadily driven."""
+    """(deck velocity NE, its acceleration NE, heading rad) around the deck's path, steadily driven.
+
+    A circle turns clockwise (tagland.sim.rover); a line keeps its heading (`rover_phase_deg`); any other
+    path (random, waypoints, figure8) is taken at every heading without a turn (bounds the need from below)."""
     speed, path = float(sc.get("rover_speed", 1.0)), sc.get("rover_path", "circle")
     radius = float(sc.get("rover_radius", 5.0))
     for k in range(n):
-        psi = 2.0 * math.pi * k / n
+        psi = math.radians(float(sc.get("rover_phase_deg") or 0.0)) if path == "line" else 2.0 * math.pi * k / n
         v = (speed * math.cos(psi), speed * math.sin(psi))
         if path == "circle":
             c = speed * speed / radius  # towards the centre: the turn's side of the heading
             a = (-c * math.sin(psi), c * math.cos(psi))
-        else:  # a line: any heading, no turn
+        else:
             a = (0.0, 0.0)
         yield v, a, psi
 

@@ -61,3 +61,9 @@ def test_a_deck_faster_than_the_airframe_can_keep_pace_with_is_not_landable():
     assert 0.0 < bound.margins(windy)[0] < bound.margins(calm)[0]
     assert bound.margins(windy, 1.5)[0] < bound.margins(windy)[0]
     assert math.isfinite(bound.margins(dict(calm, rover_path="line"))[0])
+
+
+def test_a_line_keeps_its_heading_into_the_wind_or_with_it():
+    into = dict(rover_path="line", rover_speed=2.0, rover_phase_deg=0.0, wind=3.0, wind_direction_deg=0.0)
+    with_it = dict(into, rover_phase_deg=180.0)  # the wind blows from the north: driving south it is astern
+    assert bound.margins(into)[1] > 35.0 > 10.0 > bound.margins(with_it)[1]
