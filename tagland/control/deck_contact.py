@@ -48,6 +48,7 @@ def descent_accel(a_n: float, a_e: float, k: float, vz: float, a_down: float) ->
     want = (a + max(k, 0.0) * max(vz, 0.0) * math.sin(tilt) * math.cos(tilt)) / lift
     return a_n * want / a, a_e * want / a
 
+
 def contact_across(g: dict, d: DeckLawConfig, contact_h_m: float) -> tuple[float, float]:
     """(offset m, speed m/s) across the deck's heading at the predicted contact (the deck relative to the vehicle)."""
     vz = max(float(g["pose"].velocity_ned[2]), d.contact_min_rate_m_s)

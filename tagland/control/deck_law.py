@@ -55,8 +55,8 @@ from tagland.control.deck_yaw import DeckYaw
 from tagland.control.disturbance import DisturbanceObserver
 from tagland.control.laws import LawStatus, Steer, Verdicts
 from tagland.control.mission import State
-from tagland.control.planar import G, bounded_accel, clamp_norm, tilt_deg_of_accel
-from tagland.control.pursuit import DragFit
+from tagland.control.planar import bounded_accel, clamp_norm, tilt_deg_for_accel, tilt_deg_of_accel
+from tagland.control.pursuit import DragFit, gain_schedule
 from tagland.frames import heading_to_ned, ned_to_heading
 from tagland.control.search import SearchPattern, steer_to
 from tagland.types import LandSetpoint, TargetHint
@@ -147,7 +147,7 @@ class DeckLaw:
         an, ae = est.accel_ne
         bn, be = self._push()
         nn, ne = self.drag.k * vdn + bn + an, self.drag.k * vde + be + ae
-        need = math.degrees(math.atan(math.hypot(nn, ne) / G))
+        need = tilt_deg_for_accel(math.hypot(nn, ne))
         limit = self.touchdown_tilt.limit_deg(*ned_to_heading(nn, ne, pose.yaw))  # the body's corners meet it first
         d = c.deck
         r_ok = d.gate_radius_m + d.gate_radius_per_m * max(h, 0.0)
@@ -252,7 +252,7 @@ class DeckLaw:
         vdn, vde = vdn * ca - vde * sa, vdn * sa + vde * ca
         an, ae = est.accel_ne
         k = self.drag.k
-        kp = _schedule(c, g["h"])
+        kp = gain_schedule(c, g["h"])
         pn, pe = clamp_norm(kp * g["e"][0], kp * g["e"][1], c.p_max_m_s2)
         bn, be = self._push()
         a_n = k * vdn + bn + an + pn + c.kd_per_s * g["v_rel"][0] + i_n
@@ -307,7 +307,7 @@ class DeckLaw:
         d, rate = self.config.deck, self._final_rate(t)
         vz = veh.vz if veh.vz is not None and math.isfinite(veh.vz) else 0.0
         desc = (self.drag.k, vz, d.final_accel_m_s2 if rate < d.fast_rate_m_s else 0.0)
-        need = math.degrees(math.atan(math.hypot(*descent_accel(*g["need_ne"], *desc)) / G))
+        need = tilt_deg_for_accel(math.hypot(*descent_accel(*g["need_ne"], *desc)))
         lim = min(self.config.grid.max_tilt_deg, need + d.final_correction_tilt_deg)
         yaw = self._yaw(g)
         pitch, roll = self._pursue(g, veh, lim, yaw, touchdown=self.touchdown_tilt, descent=desc)
@@ -392,12 +392,6 @@ class DeckLaw:
 
 def _down(dz: float) -> np.ndarray:
     return np.array([0.0, 0.0, dz])
-
-
-def _schedule(c, h: float) -> float:
-    span = c.far_height_m - c.near_height_m
-    w = min(max((h - c.near_height_m) / span, 0.0), 1.0) if span > 0 else (0.0 if h <= c.near_height_m else 1.0)
-    return c.kp_near_per_s2 + w * (c.kp_far_per_s2 - c.kp_near_per_s2)
 
 
 def _tilt(a_n: float, a_e: float, yaw: float, max_tilt_deg: float,

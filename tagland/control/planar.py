@@ -29,6 +29,11 @@ def accel_of_tilt_deg(tilt_deg: float) -> float:
     return G * math.tan(math.radians(tilt_deg))
 
 
+def tilt_deg_for_accel(a: float) -> float:
+    """The lean, deg, whose push is a horizontal acceleration of magnitude `a` while the height is held."""
+    return math.degrees(math.atan(a / G))
+
+
 def bounded_accel(af: float, ar: float, max_tilt_deg: float) -> tuple[float, float]:
     """A heading-frame acceleration clamped to what max_tilt_deg gives; a non-finite one becomes none."""
     if not (math.isfinite(af) and math.isfinite(ar)):

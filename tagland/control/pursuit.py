@@ -43,6 +43,14 @@ def _finite(*xs) -> bool:
     return all(x is not None and isinstance(x, (int, float)) and math.isfinite(x) for x in xs)
 
 
+def gain_schedule(c, h: float) -> float:
+    """Kp at height h (m above the tag): kp_near_per_s2 at and below near_height_m, kp_far_per_s2 at and above
+    far_height_m, linear between (the pursuit law's and the deck law's configs both carry these four)."""
+    span = c.far_height_m - c.near_height_m
+    w = min(max((h - c.near_height_m) / span, 0.0), 1.0) if span > 0 else (0.0 if h <= c.near_height_m else 1.0)
+    return c.kp_near_per_s2 + w * (c.kp_far_per_s2 - c.kp_near_per_s2)
+
+
 class DragFit:
     """Recursive least squares of y = k v + b per NED axis (unknowns k, b_n, b_e), with forgetting.
 
@@ -128,9 +136,7 @@ class PursuitLaw:
         c = self.cfg
         if h is None or not math.isfinite(h):
             return c.kp_far_per_s2
-        span = c.far_height_m - c.near_height_m
-        w = min(max((h - c.near_height_m) / span, 0.0), 1.0) if span > 0 else (0.0 if h <= c.near_height_m else 1.0)
-        return c.kp_near_per_s2 + w * (c.kp_far_per_s2 - c.kp_near_per_s2)
+        return gain_schedule(c, h)
 
     def command(self, t: float, e_fr: tuple[float, float], v_rel_fr: tuple[float, float] | None, h: float | None,
                 vn, ve, yaw, max_tilt_deg: float, integrate: bool) -> tuple[float, float]:
