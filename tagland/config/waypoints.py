@@ -77,11 +77,10 @@ def load_waypoints(path: str | Path) -> Waypoints:
     for line, (x, y) in enumerate(zip(n, e), start=2):
         if max(abs(x), abs(y)) > AREA_M:
             raise ValueError(f"{p}: line {line}: ({x:g}, {y:g}) m is beyond {AREA_M:g} m of home")
-    for line in range(3, len(t) + 2):
-        i = line - 2
+    for i in range(1, len(t)):  # row i is on line i + 2 (after the header)
         speed = math.hypot(n[i] - n[i - 1], e[i] - e[i - 1]) / (t[i] - t[i - 1])
         if speed > MAX_ROVER_SPEED_M_S:
-            raise ValueError(f"{p}: line {line}: the rover would move at {speed:.3g} m/s from the row before "
+            raise ValueError(f"{p}: line {i + 2}: the rover would move at {speed:.3g} m/s from the row before "
                              f"(at most {MAX_ROVER_SPEED_M_S:g})")
     return Waypoints(tuple(t), tuple(out["north"]), tuple(out["east"]),
                      tuple(out["yaw_deg"]) if "yaw_deg" in out else None)
