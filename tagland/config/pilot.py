@@ -152,7 +152,8 @@ class ThrustConfig(StrictModel):
     )
     max_accel_down_m_s2: float | None = Field(
         None, gt=0.0, le=20.0, description="The vertical loop asks for at most this downward acceleration "
-        "(PX4's MPC_ACC_DOWN_MAX 3 m/s^2): thrust >= hover x (1 - this/g) before tilt compensation, so that every "
+        "(PX4's MPC_ACC_DOWN_MAX 3 m/s^2): thrust >= hover x sqrt(1 - this/g) before tilt compensation (thrust as the "
+        "setpoint squared: the cautious reading, tagland.control.thrust), so that every "
         "setpoint keeps the rotors' torque to correct its tilt with, and one held through a 1 s link loss "
         "(COM_OF_LOSS_T) does not drop the vehicle. None: bounded by the floor only."
     )

@@ -4,9 +4,13 @@ thrust = (hover + kp * (vz - vz_des)) / (cos(roll) cos(pitch)), clamped to [flig
 the measured downward speed (world NED +z, m/s) and vz_des the commanded one. The loop runs only in
 flight, so its floor is PX4's MPC_THR_MIN (ThrustConfig.flight_floor), not the touchdown thrust. The
 acceleration it asks may be bounded (ThrustConfig.max_accel_down/up_m_s2, PX4's MPC_ACC_DOWN/UP_MAX):
-hover + kp * err then stays within hover x (1 -+ a_max / g), which keeps the rotors' torque at any
-tilt. The hover-thrust estimate starts at the config's value (like PX4's MPC_THR_HOVER) and adapts
-slowly: it integrates the speed error (too fast down -> more hover thrust), bounded, frozen while the
+hover + kp * err then stays within [hover x sqrt(1 - a_down / g), hover x (1 + a_up / g)], which keeps the
+rotors' torque at any tilt. The lower bound takes the thrust to grow with the square of the setpoint (a
+rotor pushes with its speed squared and an ESC sets the speed, PX4's THR_MDL_FAC 0): the linear bound
+hover x (1 - a / g) let a setpoint meant for 3 m/s^2 drop the simulated airframe at ~5 m/s^2, and held
+through a 1 s link loss that reached the deck from 3.6 m (faults). For any THR_MDL_FAC the square law
+is the cautious reading: it never allows more than a_down. The hover-thrust estimate starts at the
+config's value (like PX4's MPC_THR_HOVER) and adapts slowly: it integrates the speed error (too fast down -> more hover thrust), bounded, frozen while the
 output saturates in the direction that would wind it up, and frozen when the measured speed is not
 finite.
 Tilt compensation uses the commanded attitude (the one the autopilot is asked to reach).
@@ -43,7 +47,8 @@ class VerticalSpeedController:
         tilt = math.cos(roll) * math.cos(pitch) if math.isfinite(roll) and math.isfinite(pitch) else 1.0
         tilt = max(tilt, _MIN_COS)
         base = self.hover + c.kp_per_m_s * err  # the vertical acceleration asked, as thrust: (base / hover - 1) g
-        lo = self.hover * (1.0 - c.max_accel_down_m_s2 / G) if c.max_accel_down_m_s2 is not None else -math.inf
+        a_down = c.max_accel_down_m_s2
+        lo = self.hover * math.sqrt(1.0 - min(a_down / G, 1.0)) if a_down is not None else -math.inf
         hi = self.hover * (1.0 + c.max_accel_up_m_s2 / G) if c.max_accel_up_m_s2 is not None else math.inf
         raw = min(max(base, lo), hi) / tilt
         floor = c.flight_floor

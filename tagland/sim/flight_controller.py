@@ -22,9 +22,10 @@ with PX4's default parameters where they carry over:
 PX4 parameters are read live from `px4` (sim/px4_params.PX4Params; the MAVLink server serves them).
 Modes: takeoff (MPC_TKO_SPEED; done within NAV_MC_ALT_RAD, then hold at the take-off altitude),
 hold, position (POSCTL without sticks: hold), offboard attitude, land (PX4's LAND speed profile,
-sim/px4_navigator.py), return (home at the current altitude, then land). Offboard loss: PX4's chain
-from COM_OBL_RC_ACT (flight/failsafe.py). Arming can be refused (`arm_refusal`). Land detector:
-PX4's (sim/land_detector.py), in every mode, at its own 50 Hz; auto-disarm COM_DISARM_LAND after landed.
+sim/px4_navigator.py), return (climb in place to PX4's return altitude, fly home at it, land).
+Offboard loss: PX4's chain from COM_OBL_RC_ACT (flight/failsafe.py). Arming can be refused
+(`arm_refusal`). Land detector: PX4's (sim/land_detector.py), in every mode, at its own 50 Hz;
+auto-disarm COM_DISARM_LAND after landed.
 
 State estimate (PX4's EKF stands in between truth and control): truth plus a constant attitude
 bias drawn from the seed (std 0.3 deg on roll and pitch, an IMU-alignment error) and slowly
@@ -119,6 +120,7 @@ class FlightController(Px4ModesMixin):
         self._target = None  # offboard attitude target (roll, pitch, yaw, thrust)
         self._target_t = -1e9
         self._pos_sp = np.zeros(3)
+        self._rtl_climbing = False  # RTL's first leg (sim/px4_navigator.py)
         self._yaw_sp = 0.0
         self._takeoff_alt = 0.0
         self._collective = 0.0
@@ -281,8 +283,8 @@ class FlightController(Px4ModesMixin):
         elif self.mode == FlightMode.LAND:
             vn, ve, vd = c.xy_p * (sn - pn), c.xy_p * (se - pe), land_speed(self.px4, float(self.home[2]) - pd)
         else:
-            if self.mode == FlightMode.RTL and math.hypot(sn - pn, se - pe) < 1.0:
-                self.land()  # navigator RTL: over home, land (the climb to RTL_RETURN_ALT is not modelled)
+            if self.mode == FlightMode.RTL:
+                self._rtl_advance(pn, pe, pd)  # navigator RTL: the climb, then home, then land
             vn, ve = c.xy_p * (sn - pn), c.xy_p * (se - pe)
             vd = max(-c.z_vel_max_up, min(self.px4["MPC_Z_VEL_MAX_DN"], c.z_p * (sd - pd)))
         self._vz_sp = float(vd)

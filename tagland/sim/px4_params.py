@@ -64,6 +64,11 @@ PX4_DEFAULTS: dict[str, tuple[float, int]] = {
     # 0 is PX4's default and what SITL's Gazebo Typhoon uses (its motor model is already w ~ u).
     "THR_MDL_FAC": (0.0, PARAM_REAL32),
     "PLD_BTOUT": (5.0, PARAM_REAL32),  # landing_target_estimator: target timeout, s
+    # navigator's Return (src/modules/navigator/rtl_params.c, navigator_params.c): the altitude it climbs to first
+    "RTL_RETURN_ALT": (60.0, PARAM_REAL32),  # return altitude above home, m (outside the cone)
+    "RTL_CONE_ANG": (45, PARAM_INT32),  # half-angle of the cone around home that lowers it, deg (0: no cone)
+    "RTL_MIN_DIST": (10.0, PARAM_REAL32),  # the cone applies within this horizontal distance of home, m
+    "NAV_ACC_RAD": (10.0, PARAM_REAL32),  # acceptance radius: within it the return altitude is 2 x the distance, m
 }
 
 

@@ -7,6 +7,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from tagland.config.pilot import ThrustConfig
+from tagland.control.planar import G
 from tagland.control.thrust import VerticalSpeedController
 
 
@@ -57,10 +58,10 @@ def test_bounded_accelerations_keep_thrust_about_hover():
     cfg = ThrustConfig(max_accel_down_m_s2=3.0, max_accel_up_m_s2=4.0)
     c = VerticalSpeedController(cfg)
     # a climb of 1 m/s turned into a 1 m/s descent: 2 m/s of error, 0.1 thrust unbounded
-    assert c.thrust(1.0, -1.0, 0.0, 0.0, 0.0) == pytest.approx(0.5 * (1.0 - 3.0 / 9.81))
+    assert c.thrust(1.0, -1.0, 0.0, 0.0, 0.0) == pytest.approx(0.5 * math.sqrt(1.0 - 3.0 / 9.81))
     c.reset()
     tilted = c.thrust(1.0, -1.0, math.radians(30.0), 0.0, 0.0)
-    assert tilted == pytest.approx(0.5 * (1.0 - 3.0 / 9.81) / math.cos(math.radians(30.0)))
+    assert tilted == pytest.approx(0.5 * math.sqrt(1.0 - 3.0 / 9.81) / math.cos(math.radians(30.0)))
     c.reset()
     assert c.thrust(-1.0, 2.0, 0.0, 0.0, 0.0) == pytest.approx(0.5 * (1.0 + 4.0 / 9.81))
     c.reset()
@@ -69,13 +70,15 @@ def test_bounded_accelerations_keep_thrust_about_hover():
 
 @given(st.floats(-5, 5), st.floats(-20, 20), st.floats(-0.7, 0.7), st.floats(-0.7, 0.7))
 def test_a_bounded_loop_never_asks_to_fall_faster_than_its_bound(vz_des, vz, roll, pitch):
-    """Held through a 1 s link loss (COM_OF_LOSS_T), no setpoint drops the vehicle faster than 3 m/s^2."""
+    """Held through a 1 s link loss (COM_OF_LOSS_T), no setpoint drops the vehicle faster than 3 m/s^2, whether its
+    thrust grows with the setpoint (THR_MDL_FAC tuned) or with its square (a rotor's speed squared, THR_MDL_FAC 0)."""
     cfg = ThrustConfig(max_accel_down_m_s2=3.0, max_accel_up_m_s2=4.0)
     c = VerticalSpeedController(cfg)
     thrust = c.thrust(vz_des, vz, roll, pitch, 0.0)
-    vertical = thrust * math.cos(roll) * math.cos(pitch)  # in hover units of the estimate, 0.5
-    assert vertical >= 0.5 * (1.0 - 3.0 / 9.81) - 1e-9
-    assert vertical <= 0.5 * (1.0 + 4.0 / 9.81) + 1e-9 or thrust == cfg.max_thrust
+    share = thrust * math.cos(roll) * math.cos(pitch) / 0.5  # of the hover estimate's thrust, 0.5
+    for lift in (share, share * share):  # the lift's share of the weight, linear and square thrust laws
+        assert G * (1.0 - lift) <= 3.0 + 1e-9
+    assert share <= 1.0 + 4.0 / G + 1e-9 or thrust == cfg.max_thrust
 
 
 def test_a_bounded_loop_still_learns_its_hover_thrust():

@@ -14,7 +14,7 @@ from tagland.flight.failsafe import leads_to_hold_or_land, offboard_loss_action
 from tagland.sim.hexacopter import DEFAULT_PARAMS
 from tagland.sim.land_detector import LandDetectorInput, MulticopterLandDetector
 from tagland.sim.mavlink.timesync import CONVERGED_AFTER, Px4Timesync, landing_target_age
-from tagland.sim.px4_navigator import land_speed
+from tagland.sim.px4_navigator import land_speed, rtl_return_altitude
 from tagland.sim.px4_params import PX4Params
 from tagland.sim.thrust_model import ThrustModel
 from tagland.sim.world import SimWorld
@@ -141,6 +141,58 @@ def test_simulated_offboard_loss_runs_the_chain():
     ap.px4.set("COM_OBL_RC_ACT", 4)  # set live, as a companion would with PARAM_SET
     w.advance(w.time + 1.5)
     assert ap.mode is FlightMode.LAND
+
+
+# ---- src/modules/navigator/rtl.cpp (RTL_TYPE 0: home) ----------------------------------------------
+
+@pytest.mark.parametrize("distance,altitude,expect", [
+    (0.0, 0.3, 0.3),  # over home: 2 x 0 m, but never below the vehicle
+    (5.0, 0.5, 10.0),  # within NAV_ACC_RAD 10 m: twice the distance (the rover's circle around home)
+    (5.0, 12.0, 12.0),  # already higher: returns at its own altitude
+    (15.0, 1.0, 60.0),  # beyond RTL_MIN_DIST 10 m: RTL_RETURN_ALT
+])
+def test_return_altitude_follows_calculate_return_alt_from_cone_half_angle(distance, altitude, expect):
+    assert rtl_return_altitude(PX4Params(), distance, altitude) == pytest.approx(expect)
+
+
+def test_return_altitude_inside_the_cone_and_without_one():
+    px4 = PX4Params({"NAV_ACC_RAD": 2.0})
+    assert rtl_return_altitude(px4, 6.0, 1.0) == pytest.approx(6.0)  # 45 deg cone: its height at 6 m
+    assert rtl_return_altitude(px4, 3.0, 1.0) == pytest.approx(4.0)  # ... at least 2 x NAV_ACC_RAD
+    px4.set("RTL_CONE_ANG", 0)
+    assert rtl_return_altitude(px4, 3.0, 1.0) == pytest.approx(60.0)
+
+
+@pytest.mark.slow  # MuJoCo in the loop for simulated seconds
+def test_return_started_low_climbs_in_place_before_it_flies_home():
+    """A Return started 1.5 m up, 5 m from home, climbs to 10 m over where it was (rtl.cpp RTL_STATE_CLIMB),
+    then flies home: it never moves sideways near the ground, where a rover would be."""
+    w = SimWorld(ScenarioConfig())
+    ap = w.autopilot
+    ap.takeoff(1.5)
+    w.advance(3.0)
+    def north_at_1_5_m():  # 8 deg forward, the thrust holding 1.5 m (P on height, D on climb rate)
+        tr = w.truth()
+        thrust = ap.hover / math.cos(math.radians(8.0)) + 0.1 * (1.5 + tr.pos_ned[2]) + 0.1 * tr.vel_ned[2]
+        ap.set_attitude_target(0.0, math.radians(-8.0), 0.0, thrust, w.time)
+
+    north_at_1_5_m()
+    assert ap.start_offboard()
+    while w.truth().pos_ned[0] < 5.0:
+        north_at_1_5_m()
+        w.advance(w.time + 0.05)
+    assert -w.truth().pos_ned[2] < 2.5
+    start_n = w.truth().pos_ned[0]
+    assert ap.return_to_launch()
+    path = []
+    while w.time < 20.0 and ap.mode is FlightMode.RTL:
+        w.advance(w.time + 0.05)
+        p = w.truth().pos_ned
+        path.append((-p[2], p[0]))
+    low = [n for h, n in path if h < 8.0]
+    assert min(low) > start_n - 1.5, "moved towards home before it had climbed"
+    assert max(h for h, _ in path) == pytest.approx(10.0, abs=1.0)
+    assert ap.mode is FlightMode.LAND and abs(w.truth().pos_ned[0]) < 1.5
 
 
 # ---- parameters, hover thrust, thrust model ------------------------------------------------------
