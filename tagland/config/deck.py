@@ -86,6 +86,10 @@ class AirframeConfig(StrictModel):
                                    "the lean's direction (tagland.control.airframe: 37 deg ahead or aside, 28 towards a "
                                    "corner) minus this, for the attitude loop's overshoot: the body met the deck at "
                                    "29 deg towards a corner (wind, tuning), where 37 less 10 had allowed 27 and more.")
+    com_flu_m: tuple[float, float] = Field((-0.0054, -0.0427), description="The centre of mass, (x, z) FLU, m (the "
+                                           "composite of sim/hexacopter.py's SDF links: 0.18 m above the skids).")
+    gyration_m: float = Field(0.115, gt=0.0, le=5.0, description="Radius of gyration about the centre of mass for "
+                              "roll and pitch, m (sqrt(0.0354 kg m^2 / 2.665 kg), sim/hexacopter.py).")
 
 
 class DeckLawConfig(StrictModel):
@@ -171,6 +175,12 @@ class DeckLawConfig(StrictModel):
                                        "go_around_final_min_m, the contact across the deck (tagland.control."
                                        "deck_contact) is judged down to this camera height, m: the skids are ~0.1 m "
                                        "below it at a lean, and a 1 m/s descent stops within ~0.2 m.")
+    tip_share_max: float = Field(1.0, gt=0.0, le=10.0, description="Committed, down to contact_check_min_m: balk "
+                                 "when the skids would meet the deck with this share of the energy that tips the "
+                                 "vehicle over a skid (tagland.control.airframe.tip_share: its lean, its slide over "
+                                 "the deck, the descent); commit only below it: met leaning 22 deg into a 3 m/s wind "
+                                 "and sliding 0.3 m/s the other way, the vehicle fell over the far skid (realistic, "
+                                 "tuning 8: a share of 1.15 at contact, 1.66 at 0.35 m).")
     contact_across_max_m: float = Field(0.25, gt=0.0, le=20.0, description="... balk when the skids are predicted "
                                         "to meet the deck, or to come to rest on it, farther than this across its "
                                         "centre line, m: contacts 0.24-0.44 m across, sliding outwards, rolled over the "

@@ -60,3 +60,40 @@ class TouchdownTilt:
 def touchdown_tilt_limit_deg(a: AirframeConfig) -> float:
     """The limit for the worst lean direction (towards a corner of the body)."""
     return TouchdownTilt(a).worst_deg
+
+
+def tip_share(a: AirframeConfig, roll: float, pitch: float, v_forward: float, v_right: float, v_down: float,
+              gravity: float = 9.81) -> float:
+    """The share of the energy that tips the vehicle over a skid that a contact now would give it (>= 1: it tips).
+
+    Leaning `roll`/`pitch` (rad, body FRD), the low skid (or the skids' low ends) meets the deck first and grips;
+    the body turns about that edge with the angular momentum the vehicle brings (its velocity over the deck in
+    the heading frame, m/s: the slide and the descent `v_down`, about the edge). Falling to level and on, it
+    tips over the far edge (or straight on over the near one) once that rotation's energy lifts the centre of
+    mass over an edge: 1/2 (R^2 + k^2) w^2 >= g R (1 - cos(alpha - lean)), R the centre of mass's distance from
+    the edge, alpha its angle from the vertical when level. Every turn taken whole (no loss at the far skid's
+    impact), per axis (roll across the skids, pitch along them); the larger share. A lean past alpha: inf."""
+    vals = (roll, pitch, v_forward, v_right, v_down)
+    if not all(math.isfinite(x) for x in vals):
+        return math.inf
+    cx, cz = a.com_flu_m
+    h = cz - a.skid_bottom_z_m  # the centre of mass above the skids' bottom
+    k2 = a.gyration_m ** 2
+    # across: right side down (roll > 0) meets on the right skid, a slide left (towards the far skid) turns it on
+    right_low = roll > 0.0 or (roll == 0.0 and v_right >= 0.0)
+    axes = ((a.skid_y_m, abs(roll), -v_right if right_low else v_right),)
+    # along: nose down (pitch < 0) meets on the skids' front ends, a slide backwards turns it on
+    front_low = pitch < 0.0 or (pitch == 0.0 and v_forward >= 0.0)
+    axes += ((a.skid_front_x_m - cx, abs(pitch), -v_forward) if front_low else
+             (cx - a.skid_rear_x_m, abs(pitch), v_forward),)
+    worst = 0.0
+    for base, lean, v_in in axes:
+        if base <= 0.0 or h <= 0.0:
+            return math.inf
+        r, beta = math.hypot(base, h), math.atan2(base, h) - lean
+        if beta <= 0.0:
+            return math.inf
+        spin = (r * math.cos(beta) * v_in + r * math.sin(beta) * max(v_down, 0.0)) / (r * r + k2)  # rad/s
+        need = gravity * r * (1.0 - math.cos(beta))
+        worst = max(worst, 0.5 * (r * r + k2) * spin * spin / need)
+    return worst

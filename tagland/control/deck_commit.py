@@ -34,6 +34,8 @@ def commit_reason(g: dict, veh, d: DeckLawConfig, tilt_limit_deg: float, gust_m_
         return None  # a gust is blowing: it may drop or turn in the final second
     if math.hypot(*g["v_rel"]) > d.commit_max_rel_speed_m_s:
         return None  # sliding over the deck: a skid meeting it would trip the vehicle
+    if g.get("tip", 0.0) > d.tip_share_max:
+        return None  # leaning, sliding and descending so that a skid meeting the deck would tip it over
     k = 2.0 * g["sigma"]
     # over the deck now and at the predicted touchdown: closing on the centre, the damping brakes the closing
     # (a commit 0.41 m off, predicted to close to 0.11 m, touched down 0.43 m off)

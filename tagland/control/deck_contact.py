@@ -9,9 +9,8 @@ that is fatal: on wind tuning index 23 it drifted 0.5 m/s across the deck within
 below the height where the relative speed alone still turned it away, met the deck 0.3 m off
 its centre line (half width 0.5 m) and rolled over the side edge.
 
-Two answers here. `descent_accel` gives the final approach back the push the descent takes away
-(the two effects above, from the law's own drag fit and its rate ramp). And `contact_reason`
-judges the last decimetres, below `go_around_final_min_m` where nothing else does: it extrapolates
+Two answers. The law asks for the push the descent takes away (tagland.control.deck_descent). And
+`contact_reason` here judges the last decimetres, below `go_around_final_min_m` where nothing else does: it extrapolates
 the deck's offset across its heading to the contact with the relative velocity, and where the
 skids would slide on to (`contact_slide_s` of that speed), and balks while the skids are still high
 enough to stop: a 1 m/s descent stops within ~0.2 m at PX4's 4 m/s^2 upward limit. A slide towards
@@ -26,27 +25,10 @@ from __future__ import annotations
 
 import math
 
-from tagland.config.deck import DeckLawConfig
-from tagland.control.planar import G
+from tagland.config.deck import AirframeConfig, DeckLawConfig
+from tagland.control.airframe import tip_share
 from tagland.frames import ned_to_heading
 
-_MIN_LIFT = 0.5  # the collective's share of hover the descent is taken to leave at least (never divide by ~0)
-
-
-def descent_accel(a_n: float, a_e: float, k: float, vz: float, a_down: float) -> tuple[float, float]:
-    """The acceleration (world NE) to ask the tilt map for (planar: G tan(tilt), at hover thrust) so that the lean
-    gives (a_n, a_e) while descending at `vz` m/s and accelerating down at `a_down` m/s^2.
-
-    Descending, the air comes up through the tilted rotors: its part in the disc, vz sin(tilt), meets the
-    rotor drag (`k` per m/s: the drag fit's) and pushes up the lean's slope, k vz sin cos back
-    horizontally; accelerating down, the collective is a_down / G below hover, and the lean's push with it."""
-    a = math.hypot(a_n, a_e)
-    if not (math.isfinite(a) and math.isfinite(k) and math.isfinite(vz) and math.isfinite(a_down)) or a == 0.0:
-        return a_n, a_e
-    tilt = math.atan(a / G)
-    lift = max(1.0 - max(a_down, 0.0) / G, _MIN_LIFT)
-    want = (a + max(k, 0.0) * max(vz, 0.0) * math.sin(tilt) * math.cos(tilt)) / lift
-    return a_n * want / a, a_e * want / a
 
 
 def contact_across(g: dict, d: DeckLawConfig, contact_h_m: float) -> tuple[float, float]:
@@ -71,3 +53,12 @@ def contact_reason(g: dict, d: DeckLawConfig, contact_h_m: float) -> str | None:
         return (f"the skids would meet the deck {abs(x):.2f} m across its centre line sliding {abs(v):.2f} m/s "
                 f"{'away from' if x * v > 0.0 else 'across'} it")
     return None
+
+
+def contact_tip_share(g: dict, veh, d: DeckLawConfig, a: AirframeConfig) -> float:
+    """The share of the tipping energy a contact now would bring (tagland.control.airframe.tip_share): the
+    vehicle's lean, its velocity over the deck, and at least the final approach's descent rate."""
+    yaw, vz = getattr(veh, "yaw", None), getattr(veh, "vz", None)
+    fwd, right = ned_to_heading(-g["v_rel"][0], -g["v_rel"][1], g["pose"].yaw if yaw is None else yaw)
+    down = max(d.fast_rate_m_s, vz if vz is not None else 0.0)
+    return tip_share(a, getattr(veh, "roll", 0.0) or 0.0, getattr(veh, "pitch", 0.0) or 0.0, fwd, right, down)

@@ -9,9 +9,10 @@ with e and v_rel the deck's position and velocity relative to the vehicle, a_dec
 acceleration (the turn's centripetal part and the speed change), k_hat the drag of the pursuit law's
 fit (tagland.control.pursuit.DragFit) and b_hat the air's push now: the gust observer's
 (tagland.control.disturbance, from the vehicle's own tilt and acceleration; the fit's 20 s wind
-otherwise). Tilt: pitch = -atan(a_f / g), roll =
-atan(a_r / g) in the heading frame. The yaw follows the deck's heading (skids along the deck;
-tagland.control.deck_yaw).
+otherwise). Tilt: pitch = -atan(a_f / g), roll = atan(a_r / g) in the heading frame, for the demand
+with the descent's loss added (the vehicle's measured descent and its acceleration; tagland.control.
+deck_descent, the model the gust observer reads the push with). The yaw follows the deck's heading (skids
+along the deck; tagland.control.deck_yaw).
 
 Descent, on a fresh estimate only, at the full rate while the offset plus `gate_sigmas` position
 sigmas lies within r = gate_radius + gate_radius_per_m x h, none beyond 2 r. Verdicts:
@@ -24,8 +25,8 @@ sigmas lies within r = gate_radius + gate_radius_per_m x h, none beyond 2 r. Ver
 - go around from the final approach (above `go_around_final_min_m`) when the predicted touchdown
   drifts off or the deck slides under the vehicle faster than `final_abort_rel_speed_m_s`; below it,
   down to `contact_check_min_m`, balk when the skids would meet the deck, or slide on to rest, too
-  far across it (tagland.control.deck_contact; the final approach's lean also gives back the push the
-  descent takes away, deck_contact.descent_accel);
+  far across it, and from the commit down balk (or never commit) when a contact would bring the energy that
+  tips the vehicle over a skid (tagland.control.deck_contact, tagland.control.airframe.tip_share);
 - go around below `go_around_below_m` when the deck outruns the vehicle (offset beyond
   `go_around_offset_factor` gate radii, or relative speed beyond `go_around_rel_speed_m_s`), or its
   estimate grows too uncertain: the go-around climbs to `reapproach_height_m` while following (leaning
@@ -49,7 +50,8 @@ from tagland.config.pilot import PilotConfig
 from tagland.control.airframe import TouchdownTilt
 from tagland.control.deck_chase import DeckChase
 from tagland.control.deck_commit import commit_reason, final_off_reason
-from tagland.control.deck_contact import contact_reason, descent_accel
+from tagland.control.deck_contact import contact_reason, contact_tip_share
+from tagland.control.deck_descent import descent_accel
 from tagland.control.deck_tracker import DeckTracker
 from tagland.control.deck_yaw import DeckYaw
 from tagland.control.disturbance import DisturbanceObserver
@@ -104,7 +106,7 @@ class DeckLaw:
         self._t = t
         if veh.vn is not None and veh.ve is not None and veh.yaw is not None:
             self.drag.update(t, veh.vn, veh.ve, veh.roll, veh.pitch, veh.yaw)
-            self.gust.update(t, veh.vn, veh.ve, veh.roll, veh.pitch, veh.yaw, self.drag.k)
+            self.gust.update(t, veh.vn, veh.ve, veh.roll, veh.pitch, veh.yaw, self.drag.k, getattr(veh, "vz", None))
         self.tracker.observe_vehicle(obs, t)
         hint = getattr(obs, "target_hint", None)
         if isinstance(hint, TargetHint):
@@ -123,6 +125,7 @@ class DeckLaw:
                 self._pw, self._tag = float(best.pixel_width), best.tag_id
         self._g = self._geometry(t)
         if self._g is not None:
+            self._g["tip"] = contact_tip_share(self._g, veh, self.config.deck, self.config.airframe)
             self.chase.note(self._g["est"], self._g["age"] <= self.config.deck.fresh_s, t)
 
     def contact_height(self) -> tuple[float, float] | None:
@@ -205,6 +208,8 @@ class DeckLaw:
 
     def _final_off_reason(self, g: dict) -> str | None:
         d = self.config.deck
+        if g.get("tip", 0.0) > d.tip_share_max:
+            return f"the skids would meet the deck with {g['tip']:.1f} x the energy that tips the vehicle over a skid"
         if g["h"] > d.go_around_final_min_m:
             return final_off_reason(g, d)
         return contact_reason(g, d, self._contact_h)  # below, only how the skids would meet the deck
@@ -240,7 +245,7 @@ class DeckLaw:
         return heading_to_ned(c.ki_per_s3 * ia, c.ki_per_s3 * ix, est.heading_rad)
 
     def _pursue(self, g: dict, veh, max_tilt_deg: float, yaw: float, integrate: bool = True,
-                touchdown: TouchdownTilt | None = None, descent: tuple | None = None) -> tuple[float, float]:
+                touchdown: TouchdownTilt | None = None) -> tuple[float, float]:
         """(pitch_deg, roll_deg) that follows the deck, in the heading frame of the yaw setpoint `yaw` sent with it;
         with `touchdown`, never leaning more than the airframe touches down with in the lean's direction."""
         c = self.config.deck
@@ -257,8 +262,7 @@ class DeckLaw:
         bn, be = self._push()
         a_n = k * vdn + bn + an + pn + c.kd_per_s * g["v_rel"][0] + i_n
         a_e = k * vde + be + ae + pe + c.kd_per_s * g["v_rel"][1] + i_e
-        if descent is not None:
-            a_n, a_e = descent_accel(a_n, a_e, *descent)
+        a_n, a_e = descent_accel(a_n, a_e, *self._descent())
         return _tilt(a_n, a_e, yaw, max_tilt_deg, touchdown)
 
     def _push(self) -> tuple[float, float]:
@@ -266,6 +270,11 @@ class DeckLaw:
         if self.config.deck.gust_tau_s > 0.0 and self.gust.value is not None:
             return self.gust.value
         return self.drag.b[0], self.drag.b[1]
+
+    def _descent(self) -> tuple[float, float, float]:
+        """(k, vz, a_down): the drag fit's k and the vehicle's measured descent and its acceleration (the gust
+        observer's, read with the same model), for tagland.control.deck_descent."""
+        return self.drag.k, self.gust.vz, self.gust.a_down
 
     def _gust(self) -> float:
         """The push beyond the steady wind's (m/s^2): a gust the vehicle is leaning into now."""
@@ -302,15 +311,13 @@ class DeckLaw:
         if g is None:
             return Steer(0.0, 0.0, self.config.deck.fast_rate_m_s)
         # committed: never lean more than the airframe touches down with (the body would meet the deck first),
-        # nor more than keeping pace needs plus a correction: a skid meeting the deck at a steep lean tips it
-        # the lean's push the descent takes away given back (tagland.control.deck_contact.descent_accel)
+        # nor more than keeping pace needs (while descending, tagland.control.deck_descent) plus a correction: a
+        # skid meeting the deck at a steep lean tips it
         d, rate = self.config.deck, self._final_rate(t)
-        vz = veh.vz if veh.vz is not None and math.isfinite(veh.vz) else 0.0
-        desc = (self.drag.k, vz, d.final_accel_m_s2 if rate < d.fast_rate_m_s else 0.0)
-        need = tilt_deg_for_accel(math.hypot(*descent_accel(*g["need_ne"], *desc)))
+        need = tilt_deg_for_accel(math.hypot(*descent_accel(*g["need_ne"], *self._descent())))
         lim = min(self.config.grid.max_tilt_deg, need + d.final_correction_tilt_deg)
         yaw = self._yaw(g)
-        pitch, roll = self._pursue(g, veh, lim, yaw, touchdown=self.touchdown_tilt, descent=desc)
+        pitch, roll = self._pursue(g, veh, lim, yaw, touchdown=self.touchdown_tilt)
         return Steer(pitch, roll, rate, yaw)
 
     def _final_rate(self, t: float) -> float:

@@ -7,13 +7,11 @@ import math
 from types import SimpleNamespace
 
 import pytest
-from hypothesis import given, settings, strategies as st
 
 from tagland.config.pilot import pilot_config
-from tagland.control.deck_contact import contact_across, contact_reason, descent_accel
+from tagland.control.deck_contact import contact_across, contact_reason
 from tagland.control.deck_law import DeckLaw
 from tagland.control.mission import State
-from tagland.control.planar import G
 from tests.control.test_deck_final import _moving_geometry
 
 
@@ -65,40 +63,3 @@ def test_the_contact_is_extrapolated_across_the_heading_with_the_time_to_contact
     assert "across" in contact_reason(g, d, 0.05)
     g["age"] = d.coast_s + 0.1  # an estimate coasting this long is not judged to the centimetre
     assert contact_reason(g, d, 0.05) is None
-
-
-def test_the_descent_gives_back_the_lean_push_it_takes_away():
-    k, a = 1.3, (3.0, -1.0)  # the drag fit (per m/s) and the push keeping pace asks for
-    assert descent_accel(*a, k, 0.0, 0.0) == pytest.approx(a)  # holding height: as asked
-    n, e = descent_accel(*a, k, 1.0, 2.0)
-    assert n / e == pytest.approx(a[0] / a[1])  # the same direction
-    tilt = math.atan(math.hypot(*a) / G)
-    # at the lean asked for, the lift left and the descent's drag leave the push keeping pace asked for
-    push = G * (1.0 - 2.0 / G) * math.hypot(n, e) / G - k * 1.0 * math.sin(tilt) * math.cos(tilt)
-    assert push == pytest.approx(math.hypot(*a))
-    assert descent_accel(0.0, 0.0, k, 1.0, 2.0) == (0.0, 0.0)
-    assert descent_accel(*a, k, 1.0, 1e9) == pytest.approx(descent_accel(*a, k, 1.0, G))  # the lift bounded below
-
-
-@settings(max_examples=200, deadline=None)
-@given(st.floats(-50, 50), st.floats(-50, 50), st.floats(-10, 10), st.floats(-10, 10), st.floats(-30, 30))
-def test_the_descent_never_asks_for_less_nor_turns_the_lean(an, ae, k, vz, a_down):
-    n, e = descent_accel(an, ae, k, vz, a_down)
-    assert math.isfinite(n) and math.isfinite(e)
-    assert math.hypot(n, e) >= math.hypot(an, ae) - 1e-9
-    assert n * an >= 0.0 and e * ae >= 0.0
-
-
-def test_the_final_approach_leans_further_while_it_descends():
-    law = _law()
-    law.drag = SimpleNamespace(k=1.3, b=(0.0, 0.0))
-    law._g = _moving_geometry(0.5, need=15.0) | dict(need_ne=(G * math.tan(math.radians(15.0)), 0.0))
-    law._g["est"].velocity_ne = (2.0, 0.0)  # keeping pace with a deck driving north at 2 m/s
-    law.entered(State.FINAL, State.TRACK, SimpleNamespace(vz=0.0), 10.0)
-    ramped = 10.0 + law.config.deck.fast_rate_m_s / law.config.deck.final_accel_m_s2 + 0.1  # the rate ramp is over
-    hanging = law.final(ramped, SimpleNamespace(vz=0.0, roll=0.0, pitch=0.0), 0.1, 0.5)
-    assert hanging.pitch_deg == pytest.approx(law.track(ramped, SimpleNamespace(roll=0.0, pitch=0.0)).pitch_deg)
-    falling = law.final(ramped, SimpleNamespace(vz=1.0, roll=0.0, pitch=0.0), 0.1, 0.5)
-    assert falling.pitch_deg < hanging.pitch_deg < 0.0  # nose down, further: the descent's drag
-    ramping = law.final(10.2, SimpleNamespace(vz=0.0, roll=0.0, pitch=0.0), 0.1, 0.5)
-    assert ramping.pitch_deg < hanging.pitch_deg  # the collective below hover
