@@ -159,16 +159,16 @@ class Pilot:
         return self._yaw_ref if self._yaw_ref is not None else 0.0
 
     def _attitude(self, pitch_deg: float, roll_deg: float, vz_des: float, veh, t: float,
-                  yaw: float | None = None, committed: bool = False) -> AttitudeSetpoint:
+                  yaw: float | None = None) -> AttitudeSetpoint:
         lim = self.config.grid.max_tilt_deg
         pitch = math.radians(min(max(pitch_deg, -lim), lim))
         roll = math.radians(min(max(roll_deg, -lim), lim))
         self._vz_des = vz_des
-        thrust = self.vertical.thrust(vz_des, veh.vz, roll, pitch, t, committed)
+        thrust = self.vertical.thrust(vz_des, veh.vz, roll, pitch, t)
         return AttitudeSetpoint(roll=roll, pitch=pitch, yaw=self._yaw(veh) if yaw is None else yaw, thrust=thrust)
 
-    def _steer(self, s: Steer, veh, t: float, committed: bool = False) -> AttitudeSetpoint:
-        return self._attitude(s.pitch_deg, s.roll_deg, s.rate_m_s, veh, t, s.yaw, committed)
+    def _steer(self, s: Steer, veh, t: float) -> AttitudeSetpoint:
+        return self._attitude(s.pitch_deg, s.roll_deg, s.rate_m_s, veh, t, s.yaw)
 
     def _brake(self, veh) -> tuple[float, float]:
         k = self.config.mission.lost_brake_deg_per_m_s
@@ -195,7 +195,7 @@ class Pilot:
         if state is State.TRACK:
             return self._steer(self.law.track(t, veh), veh, t)
         if state is State.FINAL:
-            return self._steer(self.law.final(t, veh, age, self.contact.height_m), veh, t, committed=True)
+            return self._steer(self.law.final(t, veh, age, self.contact.height_m), veh, t)
         if state is State.GO_AROUND:
             return self._steer(self.law.go_around(t, veh), veh, t)
         if state is State.TOUCHDOWN:  # on the deck: level, minimum thrust, let the land detector work

@@ -9,9 +9,7 @@ rotors' torque at any tilt. The lower bound takes the thrust to grow with the sq
 rotor pushes with its speed squared and an ESC sets the speed, PX4's THR_MDL_FAC 0): the linear bound
 hover x (1 - a / g) let a setpoint meant for 3 m/s^2 drop the simulated airframe at ~5 m/s^2, and held
 through a 1 s link loss that reached the deck from 3.6 m (faults). For any THR_MDL_FAC the square law
-is the cautious reading: it never allows more than a_down. Committed to touch down (the final approach,
-below ~0.6 m) the bound stays linear: a held setpoint lands the vehicle there anyway, and the square law's
-gentler ramp cost the deck pilot landings in wind (tuning, wind 0-5 m/s: 24 -> 20 of 40, one crash). The hover-thrust estimate starts at the
+is the cautious reading: it never allows more than a_down. The hover-thrust estimate starts at the
 config's value (like PX4's MPC_THR_HOVER) and adapts slowly: it integrates the speed error (too fast down -> more hover thrust), bounded, frozen while the
 output saturates in the direction that would wind it up, and frozen when the measured speed is not
 finite.
@@ -38,10 +36,8 @@ class VerticalSpeedController:
         self.hover = self.cfg.hover_thrust
         self._last_t: float | None = None
 
-    def thrust(self, vz_des: float, vz_meas: float | None, roll: float, pitch: float, t: float,
-               committed: bool = False) -> float:
-        """Normalised thrust in [flight_floor, max_thrust] for the downward speed `vz_des` (m/s). `committed`:
-        the final approach, touching down within a second: its descent keeps the linear lower bound."""
+    def thrust(self, vz_des: float, vz_meas: float | None, roll: float, pitch: float, t: float) -> float:
+        """Normalised thrust in [flight_floor, max_thrust] for the downward speed `vz_des` (m/s)."""
         c = self.cfg
         dt = 0.0 if self._last_t is None else min(max(t - self._last_t, 0.0), _MAX_DT)
         self._last_t = t
@@ -52,11 +48,7 @@ class VerticalSpeedController:
         tilt = max(tilt, _MIN_COS)
         base = self.hover + c.kp_per_m_s * err  # the vertical acceleration asked, as thrust: (base / hover - 1) g
         a_down = c.max_accel_down_m_s2
-        if a_down is None:
-            lo = -math.inf
-        else:
-            share = 1.0 - min(a_down / G, 1.0)
-            lo = self.hover * (share if committed else math.sqrt(share))
+        lo = self.hover * math.sqrt(1.0 - min(a_down / G, 1.0)) if a_down is not None else -math.inf
         hi = self.hover * (1.0 + c.max_accel_up_m_s2 / G) if c.max_accel_up_m_s2 is not None else math.inf
         raw = min(max(base, lo), hi) / tilt
         floor = c.flight_floor

@@ -68,14 +68,6 @@ def test_bounded_accelerations_keep_thrust_about_hover():
     assert c.thrust(0.3, 0.3, 0.0, 0.0, 0.0) == pytest.approx(0.5)  # inside the bounds: unchanged
 
 
-def test_committed_to_touch_down_the_descent_keeps_the_linear_bound():
-    """The final approach's ramp is the law's own (a held setpoint lands the vehicle there anyway)."""
-    c = VerticalSpeedController(ThrustConfig(max_accel_down_m_s2=3.0, max_accel_up_m_s2=4.0))
-    assert c.thrust(1.0, -1.0, 0.0, 0.0, 0.0, committed=True) == pytest.approx(0.5 * (1.0 - 3.0 / 9.81))
-    c.reset()
-    assert c.thrust(1.0, -1.0, 0.0, 0.0, 0.0) == pytest.approx(0.5 * math.sqrt(1.0 - 3.0 / 9.81))
-
-
 @given(st.floats(-5, 5), st.floats(-20, 20), st.floats(-0.7, 0.7), st.floats(-0.7, 0.7))
 def test_a_bounded_loop_never_asks_to_fall_faster_than_its_bound(vz_des, vz, roll, pitch):
     """Held through a 1 s link loss (COM_OF_LOSS_T), no setpoint drops the vehicle faster than 3 m/s^2, whether its
