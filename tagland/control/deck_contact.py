@@ -30,7 +30,6 @@ from tagland.control.airframe import tip_share
 from tagland.frames import ned_to_heading
 
 
-
 def contact_across(g: dict, d: DeckLawConfig, contact_h_m: float) -> tuple[float, float]:
     """(offset m, speed m/s) across the deck's heading at the predicted contact (the deck relative to the vehicle)."""
     vz = max(float(g["pose"].velocity_ned[2]), d.contact_min_rate_m_s)

@@ -10,7 +10,8 @@ rotor pushes with its speed squared and an ESC sets the speed, PX4's THR_MDL_FAC
 hover x (1 - a / g) let a setpoint meant for 3 m/s^2 drop the simulated airframe at ~5 m/s^2, and held
 through a 1 s link loss that reached the deck from 3.6 m (faults). For any THR_MDL_FAC the square law
 is the cautious reading: it never allows more than a_down. The hover-thrust estimate starts at the
-config's value (like PX4's MPC_THR_HOVER) and adapts slowly: it integrates the speed error (too fast down -> more hover thrust), bounded, frozen while the
+config's value (like PX4's MPC_THR_HOVER) and adapts slowly: it integrates the speed error (too fast
+down -> more hover thrust), bounded, frozen while the
 output saturates in the direction that would wind it up, and frozen when the measured speed is not
 finite.
 Tilt compensation uses the commanded attitude (the one the autopilot is asked to reach).
