@@ -23,7 +23,6 @@ is 3 m long) is not judged. Frames: world NE in, deck heading frame inside. Pure
 
 from __future__ import annotations
 
-import math
 
 from tagland.config.deck import AirframeConfig, DeckLawConfig
 from tagland.control.airframe import tip_share
