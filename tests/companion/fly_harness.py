@@ -12,6 +12,11 @@ import numpy as np
 from tagland.sim.mavlink.camera_stream import CameraStreamServer
 from tagland.types import AttitudeSetpoint, FlightMode, PilotState, PilotStatus, TakeoffSetpoint
 
+# For flights whose test is not about fly's watchdog (that is test_watchdog.py and the stall tests): its
+# 0.25 s pilot limit trips on a loaded CI machine (a 0.26 s gap once), ending the flight before what the
+# test is about (a Ctrl-C, a link cut, a PX4 mode) happens.
+LOADED_MACHINE_WATCHDOG = {"pilot_limit_s": 1.0, "camera_limit_s": 3.0}
+
 
 class ScriptedPilot:
     """Take off to `alt`, then hold a constant tilt in offboard; optionally hang once in step()

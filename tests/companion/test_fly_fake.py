@@ -18,7 +18,7 @@ from tagland.types import FlightMode
 from tagland.companion.fly import fly, fly_async
 from tagland.companion.mavsdk_link import FlyError
 from tests.companion.fake_vehicle import ServedFake, free_udp_port
-from tests.companion.fly_harness import ScriptedPilot, SyntheticCamera
+from tests.companion.fly_harness import LOADED_MACHINE_WATCHDOG, ScriptedPilot, SyntheticCamera
 from tests.companion.udp_proxy import UdpProxy
 
 pytestmark = pytest.mark.slow  # real time: each flight takes a few seconds
@@ -118,7 +118,8 @@ def test_link_loss_vehicle_fails_safe_and_fly_exits_cleanly(tmp_path, monkeypatc
         th.start()
         t0 = time.monotonic()
         with pytest.raises(FlyError, match="link lost") as err:
-            fly(_cfg(cport, cam.url, tmp_path / "fly"), pilot_factory=lambda cfg, hover: pilot, say=lambda s: None)
+            fly(_cfg(cport, cam.url, tmp_path / "fly", watchdog=LOADED_MACHINE_WATCHDOG),
+                pilot_factory=lambda cfg, hover: pilot, say=lambda s: None)
         ended = time.monotonic()
         th.join(timeout=6)
     assert "\n" not in str(err.value)
@@ -137,8 +138,9 @@ def test_ctrl_c_levels_and_leaves_offboard_into_hold(tmp_path):
     pilot = ScriptedPilot()
 
     async def run(vehicle):
-        task = asyncio.ensure_future(fly_async(_cfg(port, cam.url, tmp_path / "fly"),
-                                               lambda cfg, hover: pilot, lambda s: None))
+        # a watchdog trip under load would end the flight before the Ctrl-C this test is about (CI, once)
+        cfg = _cfg(port, cam.url, tmp_path / "fly", watchdog=LOADED_MACHINE_WATCHDOG)
+        task = asyncio.ensure_future(fly_async(cfg, lambda cfg, hover: pilot, lambda s: None))
         t0 = time.monotonic()
         while vehicle.ap.mode != FlightMode.OFFBOARD and time.monotonic() - t0 < 15:
             await asyncio.sleep(0.02)

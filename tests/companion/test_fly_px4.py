@@ -16,16 +16,14 @@ from tagland.companion.mavsdk_link import FlyError, MavsdkLink
 from tagland.errors import UserError
 from tagland.types import FlightMode
 from tests.companion.fake_vehicle import ServedFake, free_udp_port
-from tests.companion.fly_harness import ScriptedPilot, SyntheticCamera
+from tests.companion.fly_harness import LOADED_MACHINE_WATCHDOG, ScriptedPilot, SyntheticCamera
 
 pytestmark = pytest.mark.slow  # real time over MAVSDK: a few seconds each
 
 
 def _cfg(port: int, camera: str, out, **kw) -> FlyConfig:
     kw.setdefault("max_duration_s", 30.0)
-    # These tests are about PX4's parameters and modes, not fly's watchdog (test_watchdog.py): its
-    # 0.25 s pilot limit tripped once in CI (a 0.26 s gap while another process loaded the machine).
-    kw.setdefault("watchdog", {"pilot_limit_s": 1.0, "camera_limit_s": 3.0})
+    kw.setdefault("watchdog", LOADED_MACHINE_WATCHDOG)  # about PX4's parameters and modes, not the watchdog
     return FlyConfig(connect=f"udpin://127.0.0.1:{port}", camera=camera, out=str(out), connect_timeout_s=5.0, **kw)
 
 
