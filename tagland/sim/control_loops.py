@@ -7,8 +7,9 @@
 - `Allocation`: least-squares inverse of the rotor effectiveness matrix, desaturated as PX4's
   control_allocator does with MC_AIRMODE 0 (its default), -> motor commands 0..1.
 
-Plain floats throughout: these run at 250 Hz (the attitude and rate loops) and 83 Hz (velocity), on
-3-vectors, where numpy's per-call cost was most of the controller's time. Rotations are 9-tuples,
+The velocity loop (83 Hz) is plain floats, on 3-vectors, where numpy's per-call cost was most of
+the controller's time; the attitude and rate loops and the allocation (250 Hz, every physics step)
+are compiled (sim/kernels.py; `rate_step` runs both in one call). Rotations are 9-tuples,
 row-major. Frames: world NED, body FRD; a rotation maps body FRD to world NED.
 """
 
@@ -17,6 +18,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
+
+from tagland.sim import kernels
 
 R9 = tuple  # a 3x3 rotation as 9 floats, row-major
 
@@ -84,46 +87,18 @@ class AttitudeRateLoop:
 
     def __init__(self, c, inertia_frd: np.ndarray, dt: float) -> None:
         self.c, self.dt = c, dt
-        self.J = np.asarray(inertia_frd, dtype=float).tolist()
+        self.J = np.array(inertia_frd, dtype=float)
         self.rate_max = [math.radians(v) for v in c.rate_max_deg]
-        self.integ = [0.0, 0.0, 0.0]
+        # kernels.rate_torque's gains: att_p, rate_p, rate_i, rate_max (rad/s), the integrator's limit, dt
+        self.gains = np.array([*c.att_p, *c.rate_p, *c.rate_i, *self.rate_max, c.rate_i_lim, dt], dtype=float)
+        self.integ = np.zeros(3)  # the rate integrator (rad/s^2), updated in place by the kernel
 
     def reset(self) -> None:
-        self.integ = [0.0, 0.0, 0.0]
+        self.integ[:] = 0.0
 
     def torque(self, R_sp: R9, R: R9, omega, landed: bool) -> tuple[float, float, float]:
         """Body torque (FRD, N m) steering the attitude R towards R_sp; omega: body rates FRD, rad/s."""
-        c = self.c
-        a00, a01, a02, a10, a11, a12, a20, a21, a22 = R_sp
-        b00, b01, b02, b10, b11, b12, b20, b21, b22 = R
-        # M = R_sp^T R; the error is vee(M - M^T) / 2
-        m01 = a00 * b01 + a10 * b11 + a20 * b21
-        m02 = a00 * b02 + a10 * b12 + a20 * b22
-        m10 = a01 * b00 + a11 * b10 + a21 * b20
-        m12 = a01 * b02 + a11 * b12 + a21 * b22
-        m20 = a02 * b00 + a12 * b10 + a22 * b20
-        m21 = a02 * b01 + a12 * b11 + a22 * b21
-        e = (0.5 * (m21 - m12), 0.5 * (m02 - m20), 0.5 * (m10 - m01))
-        integ = self.integ
-        alpha = [0.0, 0.0, 0.0]
-        att_p, rate_p, rate_i, i_lim, i_dt = c.att_p, c.rate_p, c.rate_i, c.rate_i_lim, self.dt
-        for i, (lim, wi) in enumerate(zip(self.rate_max, omega)):
-            rs = -att_p[i] * e[i]
-            rs = lim if rs > lim else (-lim if rs < -lim else rs)
-            err = rs - wi
-            if landed:
-                integ[i] = 0.0
-            else:
-                v = integ[i] + rate_i[i] * err * i_dt
-                integ[i] = i_lim if v > i_lim else (-i_lim if v < -i_lim else v)
-            alpha[i] = rate_p[i] * err + integ[i]
-        (j00, j01, j02), (j10, j11, j12), (j20, j21, j22) = self.J
-        w0, w1, w2 = omega
-        a0, a1, a2 = alpha
-        jw0, jw1, jw2 = j00 * w0 + j01 * w1 + j02 * w2, j10 * w0 + j11 * w1 + j12 * w2, j20 * w0 + j21 * w1 + j22 * w2
-        return (j00 * a0 + j01 * a1 + j02 * a2 + w1 * jw2 - w2 * jw1,
-                j10 * a0 + j11 * a1 + j12 * a2 + w2 * jw0 - w0 * jw2,
-                j20 * a0 + j21 * a1 + j22 * a2 + w0 * jw1 - w1 * jw0)
+        return kernels.rate_torque(R_sp, R, tuple(omega), landed, self.integ, self.gains, self.J)
 
 
 class Allocation:
@@ -146,57 +121,25 @@ class Allocation:
         A = np.vstack([np.ones(6), -rotor_frd[:, 1], rotor_frd[:, 0], dirs * params.moment_constant])
         self.matrix = np.linalg.pinv(A)  # 6x4: [F, tx, ty, tz] -> rotor thrusts
         self.effectiveness = A  # 4x6: rotor thrusts -> [F, tx, ty, tz]
-        self._cols = [tuple(float(v) for v in self.matrix[:, k]) for k in range(4)]  # F, tx, ty, tz
-        self._weak = [0.2 * max(abs(v) for v in col) for col in self._cols]
+        self.cols = np.ascontiguousarray(self.matrix.T)  # 4x6: the columns F, tx, ty, tz
+        self.weak = np.array([0.2 * max(abs(v) for v in col) for col in self.cols.tolist()])
         self.p = params
         self.f_max = params.max_rotor_thrust
 
-    def _gain(self, f: list[float], axis: int, f_max: float) -> float:
-        """computeDesaturationGain: the step along column `axis` that best unsaturates f."""
-        k_min = k_max = 0.0
-        weak = self._weak[axis]
-        for fi, vi in zip(f, self._cols[axis]):
-            if abs(vi) < weak:
-                continue
-            if fi < 0.0:
-                k = -fi / vi
-            elif fi > f_max:
-                k = (f_max - fi) / vi
-            else:
-                continue
-            k_min, k_max = min(k_min, k), max(k_max, k)
-        return k_min + k_max
-
-    def _desaturate(self, f: list[float], axis: int, f_max: float, reduce_only: bool = False) -> list[float]:
-        """desaturateActuators: a full step, then half of the remaining one (as PX4 does)."""
-        g = self._gain(f, axis, f_max)
-        if reduce_only and g > 0.0:  # the collective column is positive: g > 0 would raise thrust
-            return f
-        col = self._cols[axis]
-        f = [fi + g * vi for fi, vi in zip(f, col)]
-        g = 0.5 * self._gain(f, axis, f_max)
-        return [fi + g * vi for fi, vi in zip(f, col)] if g else f
-
     def rotor_forces(self, total_force: float, tx: float, ty: float, tz: float) -> list[float]:
         """Rotor thrusts (N, each in [0, max_rotor_thrust]) for the demand, desaturated as PX4 does."""
-        fmax = self.f_max
-        cF, cR, cP, cY = self._cols
-        f = [total_force * a + tx * b + ty * c for a, b, c in zip(cF, cR, cP)]
-        if max(f) > fmax or min(f) < 0.0:
-            f = self._desaturate(f, 0, fmax, reduce_only=True)
-            f = self._desaturate(f, 1, fmax)
-            f = self._desaturate(f, 2, fmax)
-        f = [fi + tz * d for fi, d in zip(f, cY)]
-        if max(f) > fmax or min(f) < 0.0:
-            f = self._desaturate(f, 3, 1.15 * fmax)
-            f = self._desaturate(f, 0, fmax, reduce_only=True)
-        return [0.0 if fi < 0.0 else (fmax if fi > fmax else fi) for fi in f]
+        return kernels.rotor_forces(total_force, tx, ty, tz, self.cols, self.weak, self.f_max).tolist()
 
     def motor_commands(self, total_force: float, tx: float, ty: float, tz: float) -> list[float]:
         """Motor commands 0..1 of `rotor_forces`."""
-        kf, w0, wmax = self.p.motor_constant, self.p.idle_rot_velocity, self.p.max_rot_velocity
-        out = []
-        for fi in self.rotor_forces(total_force, tx, ty, tz):
-            u = (math.sqrt(fi / kf) - w0) / wmax
-            out.append(0.0 if u < 0.0 else (1.0 if u > 1.0 else u))
-        return out
+        f = kernels.rotor_forces(total_force, tx, ty, tz, self.cols, self.weak, self.f_max)
+        return kernels.motor_commands(f, self.p.motor_constant, self.p.idle_rot_velocity, self.p.max_rot_velocity).tolist()
+
+
+def rate_step(loop: AttitudeRateLoop, allocation: Allocation, R_sp: R9, R: R9, omega, landed: bool,
+              total_force: float) -> np.ndarray:
+    """One rate-loop step: `loop.torque`, then `allocation.motor_commands` of it (six, 0..1), in one compiled call."""
+    p = allocation.p
+    return kernels.rate_loop_and_mix(R_sp, R, tuple(omega), landed, loop.integ, loop.gains, loop.J, total_force,
+                                     allocation.cols, allocation.weak, allocation.f_max, p.motor_constant,
+                                     p.idle_rot_velocity, p.max_rot_velocity)

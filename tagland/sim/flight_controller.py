@@ -1,7 +1,8 @@
 """A PX4-like flight controller for the simulated hexacopter; implements `tagland.flight.autopilot.Autopilot`.
 
 Structure follows PX4's multicopter stack (mc_pos_control -> mc_att_control -> mc_rate_control
--> control allocation; the loops below the modes are in sim/control_loops.py, in plain floats),
+-> control allocation; the loops below the modes are in sim/control_loops.py, the rate loop and
+the mixer compiled in sim/kernels.py),
 with PX4's default parameters where they carry over:
 
 - position P (MPC_XY_P 0.95, MPC_Z_P 1.0) -> velocity PI (MPC_XY_VEL_P_ACC 1.8, MPC_XY_VEL_I_ACC 0.4,
@@ -39,12 +40,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Sequence
 
 import numpy as np
 
 from tagland.flight.failsafe import offboard_lost, setpoint_overdue
 from tagland.frames import euler_of_rows, euler_to_R
-from tagland.sim.control_loops import R9, Allocation, AttitudeRateLoop, VelocityLoop, matmul9
+from tagland.sim.control_loops import R9, Allocation, AttitudeRateLoop, VelocityLoop, matmul9, rate_step
 from tagland.sim.hexacopter import HexacopterParams
 from tagland.sim.land_detector import LandDetectorInput, MulticopterLandDetector
 from tagland.sim.px4_navigator import Px4ModesMixin, land_speed, takeoff_reached
@@ -212,7 +214,7 @@ class FlightController(Px4ModesMixin):
         return True
 
     # ---- the cascade -----------------------------------------------------------------------
-    def update(self, t: float, kin: Kinematics) -> list[float]:
+    def update(self, t: float, kin: Kinematics) -> Sequence[float]:
         """One control step at time t. Returns the six motor commands in 0..1 (0 when disarmed).
 
         Called at `RATE_HZ` (every `dt`): attitude and rate control run every call, position control
@@ -264,8 +266,8 @@ class FlightController(Px4ModesMixin):
             collective = 0.0
         self._collective = collective
         self._R_sp = R_sp
-        tx, ty, tz = self.attitude_loop.torque(R_sp, est.R, est.omega, self.landed)
-        return self.allocation.motor_commands(self.thrust_model.force(collective) if collective > 0 else 0.0, tx, ty, tz)
+        return rate_step(self.attitude_loop, self.allocation, R_sp, est.R, est.omega, self.landed,
+                         self.thrust_model.force(collective) if collective > 0 else 0.0)
 
     def _position_control(self, k: Kinematics) -> tuple[R9, float]:
         """mc_pos_control: this mode's velocity setpoint (NED) from the position setpoint, then the velocity loop."""

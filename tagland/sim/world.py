@@ -34,6 +34,7 @@ from tagland.errors import UserError
 from tagland.frames import R_to_euler, ned_to_heading
 from tagland.sim.flight_controller import RATE_HZ, FlightController, Kinematics
 from tagland.sim.px4_params import FlightControllerParams
+from tagland.sim import kernels
 from tagland.sim.gimbal_camera import camera_pose
 from tagland.sim.hexacopter import DEFAULT_PARAMS, HexacopterParams
 from tagland.sim.deck_motion import DeckAttitude, deck_motion_from_scenario
@@ -53,7 +54,6 @@ MIN_START_CLEARANCE_M = 2.0  # the board's half length plus the vehicle's half s
 # (a 10 m/s line from 5 m: 'tipped over' at 0.55 s), which no pilot can help.
 TAKEOFF_CLEAR_S = 1.0
 GROUND_PATTERNS = 16  # the seed picks one of this many ground textures (built once per process)
-_STOPPED = (0.0,) * 6  # rotor speed references of a disarmed vehicle
 _NO_CONTACT = (False, False, False)
 
 
@@ -164,8 +164,8 @@ class SimWorld:
         self.autopilot = FlightController(params, fc_params, seed=scenario.seed, dt=self._fc_every * self.dt)
         self.time = 0.0
         self._steps = 0
-        self.motor_w = [0.0] * 6
-        self._w_ref = [0.0] * 6  # rotor speed references of the last motor commands, rad/s
+        self.motor_w = np.zeros(6)  # rotor speeds, rad/s
+        self._w_ref = np.zeros(6)  # rotor speed references of the last motor commands, rad/s
         self._rotor_flu = np.array(params.rotor_pos_flu) - np.array(params.com_flu)
         self._com_flu = np.array(params.com_flu)
         self._dirs = np.array(params.rotor_dir, dtype=float)
@@ -226,60 +226,17 @@ class SimWorld:
     def _set_motor_refs(self, u) -> None:
         """Reference speeds of the motor commands u (0..1): gazebo_mavlink_interface's w = 1500 u + 100."""
         p = self.p
-        if self.autopilot.armed:
-            wmax, w0 = p.max_rot_velocity, p.idle_rot_velocity
-            self._w_ref = [wmax if wmax < (w := ui * wmax + w0) else w for ui in u]  # min(), NaN kept
-        else:
-            self._w_ref = _STOPPED
+        kernels.motor_references(np.asarray(u, dtype=float), self.autopilot.armed, p.max_rot_velocity,
+                                 p.idle_rot_velocity, self._w_ref)
 
     def _motors_follow(self) -> None:
         """One physics step of each motor's first-order lag towards its reference (exact for the step)."""
-        w, up, down = self.motor_w, self._lag_up, self._lag_down
-        for i, ref in enumerate(self._w_ref):
-            wi = w[i]
-            w[i] = wi + (ref - wi) * (up if ref > wi else down)
+        kernels.motors_follow(self.motor_w, self._w_ref, self._lag_up, self._lag_down)
 
     def _rotor_wrench(self) -> tuple[float, ...]:
-        """Force and torque (world NWU, about the body CoM) of the six rotors and the frame drag.
-
-        Computed in the body frame (FLU), where every rotor axis is +z: v_parallel is the z
-        component of each rotor's air-relative velocity and v_perpendicular its x, y part.
-        Plain float arithmetic: on 6 rotors it is several times faster than numpy calls.
-        """
-        r00, r01, r02, r10, r11, r12, r20, r21, r22 = self._R_view.tolist()  # world NWU <- body FLU
-        qx, qy, qz, wx, wy, wz = self._qv_view.tolist()
-        wn, we, wd = self._wind_ned.tolist()
-        ax, ay, az = qx - wn, qy + we, qz + wd  # air-relative CoM-frame-origin velocity, NWU
-        cx, cy, cz = self._com_tuple
-        # air-relative velocity of the CoM in the body frame: R^T v + w x com
-        vx = r00 * ax + r10 * ay + r20 * az + (wy * cz - wz * cy)
-        vy = r01 * ax + r11 * ay + r21 * az + (wz * cx - wx * cz)
-        vz = r02 * ax + r12 * ay + r22 * az + (wx * cy - wy * cx)
-        kf, cd, mu, v0, km = self._rotor_laws
-        fx = fy = fz = tx = ty = tz = 0.0
-        for (px, py, pz, di), w in zip(self._rotor_tuples, self.motor_w):
-            ux = vx + (wy * pz - wz * py)
-            uy = vy + (wz * px - wx * pz)
-            uz = vz + (wx * py - wy * px)
-            f = kf * w * w
-            sc = 1.0 - (uz if uz >= 0.0 else -uz) / v0
-            Fz = f * (0.0 if sc < 0.0 else (1.0 if sc > 1.0 else sc))
-            drag, roll = -w * cd, w * mu  # per unit of in-plane air velocity
-            Fx, Fy = drag * ux, drag * uy
-            fx += Fx
-            fy += Fy
-            fz += Fz
-            tx += py * Fz - pz * Fy - roll * ux
-            ty += pz * Fx - px * Fz - roll * uy
-            tz += px * Fy - py * Fx - di * f * km
-        k = self._frame_drag * math.sqrt(vx * vx + vy * vy + vz * vz)
-        fx -= k * vx
-        fy -= k * vy
-        fz -= k * vz
-        return (
-            r00 * fx + r01 * fy + r02 * fz, r10 * fx + r11 * fy + r12 * fz, r20 * fx + r21 * fy + r22 * fz,
-            r00 * tx + r01 * ty + r02 * tz, r10 * tx + r11 * ty + r12 * tz, r20 * tx + r21 * ty + r22 * tz,
-        )
+        """Force and torque (world NWU, about the body CoM) of the six rotors and the frame drag (kernels.rotor_wrench)."""
+        return kernels.rotor_wrench(self._R_view, self._qv_view, self._wind_ned, np.asarray(self.motor_w, dtype=float),
+                                    self._wrench_k)
 
     @staticmethod
     def _skew(v) -> np.ndarray:
@@ -296,6 +253,7 @@ class SimWorld:
         self._rotor_laws = (p.motor_constant, p.rotor_drag_coefficient, p.rolling_moment_coefficient,
                             p.thrust_zero_airspeed, p.moment_constant)
         self._rotor_tuples = [(*map(float, r), float(di)) for r, di in zip(self._rotor_flu, self._dirs)]
+        self._wrench_k = kernels.wrench_constants(self._com_tuple, self._rotor_laws, self._frame_drag, self._rotor_tuples)
 
     def _set_rover(self, s: RoverState, snap: bool = False) -> None:
         k = self._deck_now()
