@@ -90,6 +90,11 @@ class AirframeConfig(StrictModel):
                                            "composite of sim/hexacopter.py's SDF links: 0.18 m above the skids).")
     gyration_m: float = Field(0.115, gt=0.0, le=5.0, description="Radius of gyration about the centre of mass for "
                               "roll and pitch, m (sqrt(0.0354 kg m^2 / 2.665 kg), sim/hexacopter.py).")
+    drag_per_s: float = Field(1.35, gt=0.0, le=10.0, description="The airframe's drag per m/s of airspeed as a "
+                              "lean's push, 1/s: how the push the pilot needs changes with the velocity through the "
+                              "air (the simulator's Typhoon, tools/physics_bound.py: g tan(tilt) / v is 1.33-1.41 "
+                              "from 2 to 6 m/s). Deck intercepts use it when the drag fit's is lower: around a 1 m/s "
+                              "deck the fit cannot tell drag from wind and sat at its 0.6 floor in 4.7 m/s of wind.")
 
 
 class DeckLawConfig(StrictModel):
@@ -222,6 +227,28 @@ class DeckLawConfig(StrictModel):
                                          "GNSS glitch a restarted track's 2.9 m/s for a 1 m/s deck led the vehicle 45 m "
                                          "away (faults, tuning); it ends once the prediction's 2 sigma passes the "
                                          "camera footprint's half width at the search altitude.")
+    intercept: bool = Field(False, description="When the deck's predicted path cannot be followed through a "
+                            "landing, fly to where it will be reachable and followable and wait for it there "
+                            "(tagland.control.deck_intercept; in 3.8-5 m/s of wind the vehicle falls behind on the "
+                            "upwind leg of the circle and loses the deck). Off: on the wind tuning batches it moved "
+                            "landings little and it acted in 2.5 m/s of wind, the push it reads through the drag's "
+                            "slope overstating the wind by ~40 % (docs/RESULTS.md, the deck pilot's tenth round).")
+    intercept_margin_deg: float = Field(2.0, ge=0.0, le=45.0, description="... followable while keeping pace with a "
+                                        "one-sigma gust on the steady wind needs at most the lean limit "
+                                        "(grid.max_tilt_deg) less this, deg: the attitude loop's overshoot (the "
+                                        "touchdown tilt keeps 4 deg for it, AirframeConfig.tilt_margin_deg, where "
+                                        "the body meets the deck; here only the deck's lead is lost).")
+    intercept_horizon_s: float = Field(40.0, gt=0.0, le=300.0, description="... the path predicted this far ahead, "
+                                       "s (a 5 m circle at 1 m/s laps in 31 s); never beyond the 2 sigma the chase "
+                                       "trusts (chase_speed_sigma_m_s).")
+    intercept_wind_tau_s: float = Field(5.0, gt=0.0, le=120.0, description="... in the wind the air's push says "
+                                        "(the gust observer's, read with the airframe's drag_per_s) averaged with "
+                                        "this time constant, s: the simulator's gusts correlate over ~2 s.")
+    intercept_step_s: float = Field(0.5, gt=0.0, le=5.0, description="... sampled this often, s (0.5 m at 1 m/s: "
+                                    "inside the descent's gate from 1.5 m up).")
+    intercept_final_s: float = Field(1.5, ge=0.0, le=60.0, description="... the landing taken as the descent to "
+                                     "the final height at fast_rate_m_s, a commit within commit_wait_s there, and "
+                                     "this final approach, s (1-1.5 s from the commit to contact on tuning trials).")
     search_pattern: bool = Field(True, description="Without a target: fly an expanding square (else HOLD).")
     search_radius_m: float = Field(40.0, gt=0.0, le=1000.0, description="The pattern stays within this of its start.")
     search_speed_m_s: float = Field(4.0, gt=0.0, le=20.0, description="Search ground speed, m/s.")

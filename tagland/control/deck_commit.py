@@ -22,9 +22,14 @@ def touchdown_point(g: dict, d: DeckLawConfig) -> tuple[float, float]:
     return ned_to_heading(pn, pe, g["est"].heading_rad)
 
 
+def commit_tilt_margin_deg(d: DeckLawConfig, wind_m_s2: float) -> float:
+    """How far below the touchdown tilt keeping pace must stay for a commit, with the steady wind's push `wind_m_s2`."""
+    return d.commit_tilt_margin_deg if wind_m_s2 > d.commit_margin_wind_m_s2 else 0.0
+
+
 def commit_reason(g: dict, veh, d: DeckLawConfig, tilt_limit_deg: float, gust_m_s2: float,
                   wind_m_s2: float = 0.0) -> str | None:
-    margin = d.commit_tilt_margin_deg if wind_m_s2 > d.commit_margin_wind_m_s2 else 0.0
+    margin = commit_tilt_margin_deg(d, wind_m_s2)
     if g["age"] > d.fresh_s or g["need"] > tilt_limit_deg - margin:
         return None  # stale, or (in wind) keeping pace leaves too little tilt to correct with before the limit
     tilt = tilt_deg(veh.roll, veh.pitch)

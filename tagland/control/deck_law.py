@@ -34,17 +34,17 @@ sigmas lies within r = gate_radius + gate_radius_per_m x h, none beyond 2 r. Ver
   deck is still under the vehicle (no commit within `commit_wait_s`, a final approach that drifted or
   slid) it balks instead, climbing only to `balk_height_m`;
 - decline when keeping pace asks for more than the touchdown tilt for `decline_after_s` (meanwhile
-  it holds at least `decline_hold_m` up): an abort, never a crash.
-Search without a target: chase the deck's prediction for `chase_s` (a rover that drove out of view), bounded
-by what the estimate was sure of (tagland.control.deck_chase), then an expanding square from where the
-chase ended whose legs are the camera footprint apart (tagland.control.search). Pure: only the Observation is used.
+  it holds at least `decline_hold_m` up) and no intercept waits: an abort, never a crash.
+When the deck's predicted path cannot be followed through a landing (into the wind), wait where it will be
+(tagland.control.deck_intercept), in every state but the final approach.
+Search without a target: chase the deck's prediction for `chase_s` (a rover that drove out of view), bounded by
+what the estimate was sure of (tagland.control.deck_chase), then an expanding square from where the chase ended
+whose legs are the camera footprint apart (tagland.control.search). Pure: only the Observation is used.
 """
 
 from __future__ import annotations
 
 import math
-
-import numpy as np
 
 from tagland.config.pilot import PilotConfig
 from tagland.control.airframe import TouchdownTilt
@@ -52,6 +52,7 @@ from tagland.control.deck_chase import DeckChase
 from tagland.control.deck_commit import commit_reason, final_off_reason
 from tagland.control.deck_contact import contact_reason, contact_tip_share
 from tagland.control.deck_descent import descent_accel
+from tagland.control.deck_intercept import DeckIntercept, keep_pace_accel
 from tagland.control.deck_tracker import DeckTracker
 from tagland.control.deck_yaw import DeckYaw
 from tagland.control.disturbance import DisturbanceObserver
@@ -74,6 +75,7 @@ class DeckLaw:
         self.chase = DeckChase(cfg.deck.chase_speed_sigma_m_s)
         self.yaw = DeckYaw(cfg.deck)
         self.touchdown_tilt = TouchdownTilt(cfg.airframe)
+        self.intercept = DeckIntercept(cfg, self.touchdown_tilt)
         # the camera's height above the deck when the skids meet it, level
         self._contact_h = -cfg.airframe.skid_bottom_z_m - cfg.estimator.camera_offset_frd_m[2]
         self.reset()
@@ -85,6 +87,7 @@ class DeckLaw:
         self.search_pattern.reset()
         self.chase.reset()
         self.yaw.reset()
+        self.intercept.reset()
         self._t = 0.0
         self._g: dict | None = None  # the geometry of this step (see _geometry)
         self._pw: float | None = None
@@ -127,6 +130,7 @@ class DeckLaw:
         if self._g is not None:
             self._g["tip"] = contact_tip_share(self._g, veh, self.config.deck, self.config.airframe)
             self.chase.note(self._g["est"], self._g["age"] <= self.config.deck.fresh_s, t)
+            self.intercept.update(self._g, t, self.drag, self._push(), self._focal, self._size)
 
     def contact_height(self) -> tuple[float, float] | None:
         g = self._g
@@ -139,17 +143,14 @@ class DeckLaw:
         if est is None or pose is None:
             return None
         c = self.config
-        cam = pose.position_ned + _down(c.estimator.camera_offset_frd_m[2])
         en, ee = est.position_ned[0] - pose.position_ned[0], est.position_ned[1] - pose.position_ned[1]
         vdn, vde = est.velocity_ne
         rn, re = vdn - pose.velocity_ned[0], vde - pose.velocity_ned[1]
-        h = est.position_ned[2] - cam[2]
+        h = est.position_ned[2] - (pose.position_ned[2] + c.estimator.camera_offset_frd_m[2])  # below the camera
         sigma = est.position_sigma_m
         age = t - self.tracker.last_frame_t if self.tracker.last_frame_t is not None else math.inf
         # the tilt that keeps pace with the deck: drag at its speed, the wind, its acceleration
-        an, ae = est.accel_ne
-        bn, be = self._push()
-        nn, ne = self.drag.k * vdn + bn + an, self.drag.k * vde + be + ae
+        nn, ne = keep_pace_accel(self.drag.k, (vdn, vde), self._push(), est.accel_ne)
         need = tilt_deg_for_accel(math.hypot(nn, ne))
         limit = self.touchdown_tilt.limit_deg(*ned_to_heading(nn, ne, pose.yaw))  # the body's corners meet it first
         d = c.deck
@@ -165,7 +166,7 @@ class DeckLaw:
             return Verdicts(None)
         d, desc = self.config.deck, self.config.descent
         age = g["age"] if math.isfinite(g["age"]) else None
-        steep = g["need"] > g["limit"]
+        steep = g["need"] > g["limit"] and self.intercept.plan is None  # not while a landable leg is waited for
         self._steep_since = (self._steep_since if self._steep_since is not None else t) if steep else None
         low = g["h"] < desc.final_height_m
         self._low_since = (self._low_since if self._low_since is not None else t) if (
@@ -302,9 +303,14 @@ class DeckLaw:
         g = self._g
         if g is None or g["age"] > self.config.deck.coast_s:
             return Steer(0.0, 0.0, 0.0)
+        if (wait := self._wait(g, veh)) is not None:
+            return wait
         yaw = self._yaw(g)
         pitch, roll = self._pursue(g, veh, self.config.grid.max_tilt_deg, yaw)
         return Steer(pitch, roll, self._rate(g), yaw)
+
+    def _wait(self, g: dict, veh) -> Steer | None:  # to where the deck will be followable (deck_intercept), or None
+        return self.intercept.steer(g, veh, self.drag, self._push(), self._focal, self._size)
 
     def final(self, t: float, veh, age: float | None, height_m: float | None) -> Steer:
         g = self._g
@@ -332,6 +338,8 @@ class DeckLaw:
         g = self._g
         if g is None:
             return Steer(0.0, 0.0, -self.config.thrust.climb_rate_m_s)
+        if (wait := self._wait(g, veh)) is not None:
+            return wait
         # gently: a go-around at the tilt limit and full thrust, flown on through a link loss, tipped over (faults)
         lim = min(self.config.grid.max_tilt_deg, g["need"] + self.config.deck.go_around_extra_tilt_deg)
         yaw = self._yaw(g)
@@ -343,6 +351,8 @@ class DeckLaw:
         g = self._g
         if g is None or g["age"] > self.config.deck.coast_s + self.config.mission.lost_grace_s:
             return None
+        if (wait := self._wait(g, veh)) is not None:
+            return wait
         yaw = g["pose"].yaw
         pitch, roll = self._pursue(g, veh, self.config.deck.search_max_tilt_deg, yaw, integrate=False)  # coast
         return Steer(pitch, roll, 0.0, yaw)
@@ -353,6 +363,8 @@ class DeckLaw:
             return None
         c = self.config
         g = self._g
+        if (wait := self._wait(g, veh)) is not None:
+            return wait
         moving = (0.0, 0.0)  # the target's velocity: a deck predicted or reported on the move is met, not trailed
         alt = c.mission.takeoff_altitude_m
         chase = None
@@ -395,10 +407,6 @@ class DeckLaw:
         if not active or g is None:
             return LawStatus(latency_s=lat)
         return LawStatus(pixel_width=self._pw, height_m=g["h"], tag_id=self._tag, latency_s=lat)
-
-
-def _down(dz: float) -> np.ndarray:
-    return np.array([0.0, 0.0, dz])
 
 
 def _tilt(a_n: float, a_e: float, yaw: float, max_tilt_deg: float,

@@ -80,9 +80,9 @@ class SearchPattern:
 
 
 def steer_to(target_ne, pose, veh, drag, cfg: PilotConfig, altitude_m: float,
-             target_velocity_ne=(0.0, 0.0)) -> Steer:
+             target_velocity_ne=(0.0, 0.0), max_tilt_deg: float | None = None) -> Steer:
     """Fly to a point (world NE) moving at `target_velocity_ne`, at the search altitude, holding the vehicle's yaw
-    (the frame of the tilt)."""
+    (the frame of the tilt), leaning at most `max_tilt_deg` (None: the search's limit)."""
     d = cfg.deck
     to = np.asarray(target_ne, dtype=float)[:2] - pose.position_ned[:2]
     vn_des, ve_des = clamp_norm(_K_POS * to[0], _K_POS * to[1], d.search_speed_m_s)
@@ -93,7 +93,8 @@ def steer_to(target_ne, pose, veh, drag, cfg: PilotConfig, altitude_m: float,
     a_n = drag.k * vn_des + drag.b[0] + _K_VEL * (vn_des - vn)
     a_e = drag.k * ve_des + drag.b[1] + _K_VEL * (ve_des - ve)
     af, ar = ned_to_heading(a_n, a_e, pose.yaw)
-    pitch_deg, roll_deg = tilt_deg_of_accel(*bounded_accel(af, ar, d.search_max_tilt_deg))
+    lim = d.search_max_tilt_deg if max_tilt_deg is None else max_tilt_deg
+    pitch_deg, roll_deg = tilt_deg_of_accel(*bounded_accel(af, ar, lim))
     alt = veh.altitude_m if veh.altitude_m is not None else altitude_m
     rate = min(max(_K_ALT * (alt - altitude_m), -cfg.thrust.climb_rate_m_s), 1.0)
     return Steer(pitch_deg, roll_deg, rate, pose.yaw)
