@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 DOCS = Path(__file__).resolve().parents[1] / "docs" / "images"
-ONBOARD_AFTER_DETECTION_S = 13.0  # seconds after the tag is first seen: low in the tracked descent, both tags
+ONBOARD_BEFORE_TOUCHDOWN_S = 3.0  # low in the tracked descent (~3 m up at the deck pilot's 1 m/s), both tags seen
 
 
 def flight(tmp: Path) -> None:
@@ -37,7 +37,7 @@ def flight(tmp: Path) -> None:
     run = tmp / "sim"
     summary = simulate(ScenarioConfig(), run, video=True)
     shutil.copy(run / "fig9_plan.png", DOCS / "fig9_plan.png")
-    want = (summary["first_detection_s"] or 0.0) + ONBOARD_AFTER_DETECTION_S
+    want = summary["touchdown_time_s"] - ONBOARD_BEFORE_TOUCHDOWN_S
     with av.open(str(run / "onboard.mp4")) as f:
         stream = f.streams.video[0]
         for k, frame in enumerate(f.decode(stream)):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import sys
+from typing import Optional
 
 import typer
 
@@ -17,7 +18,7 @@ def fly(
     board: str = typer.Option(None, "--board", help="Board file (default: the 3 m x 1 m tag36h11 board)."),
     calibration: str = typer.Option(None, "--calibration", help="OpenCV / ROS camera calibration file."),
     out: str = typer.Option(None, "--out", help="Write telemetry.csv and summary.json here (a new directory)."),
-    controller: str = typer.Option("tagland", "--controller", help="Pilot preset: tagland, paper, pursuit or deck."),
+    controller: Optional[str] = typer.Option(None, "--controller", help="Pilot preset: deck, tagland, paper or pursuit [default: deck]."),
     profile: str = typer.Option("linear", "--profile", help="Matrix-law profile: linear or table."),
     connect_timeout: float = typer.Option(10.0, "--connect-timeout", help="Wait this long for an autopilot, s."),
     camera_timeout: float = typer.Option(5.0, "--camera-timeout", help="Wait this long for the first frame, s."),
@@ -43,7 +44,8 @@ def fly(
 
     cfg = validate(FlyConfig, {
         "connect": connect, "camera": camera, "board": board, "calibration": calibration, "out": out,
-        "controller": controller, "profile": profile, "connect_timeout_s": connect_timeout,
+        **({"controller": controller} if controller is not None else {}),  # None: FlyConfig's default, defined once
+        "profile": profile, "connect_timeout_s": connect_timeout,
         "camera_timeout_s": camera_timeout, "max_duration_s": max_duration, "on_interrupt": on_interrupt,
         "landing_target_only": landing_target_only, "landing_target_frame": landing_target_frame,
         "watchdog": {"pilot_limit_s": pilot_limit, "camera_limit_s": camera_limit}, "set_failsafe": set_failsafe,

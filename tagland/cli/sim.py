@@ -46,7 +46,7 @@ def sim(
     wind: Optional[str] = typer.Option(None, "--wind", metavar="M_S", help="Steady wind, m/s [default: 0]."),
     seed: Optional[str] = typer.Option(None, "--seed", metavar="N", help="Seed of every random thing [default: 0]."),
     profile: Optional[str] = typer.Option(None, "--profile", help="Matrix law: linear | table [default: linear]."),
-    controller: Optional[str] = typer.Option(None, "--controller", metavar="NAME", help="Pilot preset: tagland | paper | pursuit | deck [default: tagland]."),
+    controller: Optional[str] = typer.Option(None, "--controller", metavar="NAME", help="Pilot preset: deck | tagland | paper | pursuit [default: deck]."),
     max_duration: Optional[str] = typer.Option(None, "--max-duration", metavar="S", help="Simulated-time limit, s [default: 150]."),
     no_video: bool = typer.Option(False, "--no-video", help="Skip onboard.mp4 (faster)."),
     out: Optional[Path] = typer.Option(None, "--out", metavar="DIR", help="Output directory [default: runs/<timestamp>]."),
@@ -121,7 +121,10 @@ def _run_with_progress(sc, out: Path, video: bool, foxglove: bool = False) -> di
 
 def result_paragraph(s: dict, out: Path) -> str:
     sc = s["scenario"]
-    head = (f"{s['outcome'].upper()}: the {s['pilot']['name']} pilot ({sc['profile']} profile) "
+    pilot = s["pilot"]
+    matrix = pilot["law"] != "deck" and not pilot["pursuit"]["enabled"]  # only the matrix law reads the profile
+    profile = f" ({sc['profile']} profile)" if matrix else ""
+    head = (f"{s['outcome'].upper()}: the {pilot['name']} pilot{profile} "
             f"{'landed on the deck' if s['landed_on_deck'] else 'did not land on the deck'} "
             f"of a rover driving a {sc['rover_path']} (radius {sc['rover_radius']:g} m) at {sc['rover_speed']:g} m/s")
     parts = [head + f" ({s['outcome_reason']})."]

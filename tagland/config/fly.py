@@ -11,6 +11,7 @@ from typing import Literal
 from pydantic import Field, field_validator
 
 from tagland.config.base import StrictModel
+from tagland.config.pilot import DEFAULT_CONTROLLER
 
 
 class WatchdogConfig(StrictModel):
@@ -37,7 +38,7 @@ class FlyConfig(StrictModel):
     board: str | None = Field(None, description="Board file (default: the project's 3 m x 1 m board).")
     calibration: str | None = Field(None, description="Camera calibration file (default: the default camera).")
     out: str | None = Field(None, description="Directory for telemetry.csv and summary.json.")
-    controller: str = Field("tagland", description="Pilot preset (tagland.config.pilot.PRESETS).")
+    controller: str = Field(DEFAULT_CONTROLLER, description="Pilot preset (tagland.config.pilot.PRESETS).")
     profile: Literal["linear", "table"] = Field("linear", description="Matrix-law profile.")
     connect_timeout_s: float = Field(10.0, gt=0.0, le=300.0, description="Wait this long for an autopilot, s.")
     camera_timeout_s: float = Field(5.0, gt=0.0, le=60.0, description="Wait this long for the first frame, s.")

@@ -278,6 +278,13 @@ class PilotConfig(StrictModel):
     airframe: AirframeConfig = AirframeConfig()
 
 
+# The pilot `tagland sim`, `batch` and `fly` fly unless told: the deck pilot (#11). On every benchmark cell where any
+# pilot lands it lands more, closer and with fewer crashes than `paper`, `tagland` and `pursuit`; where none lands
+# (decks beyond what the airframe can touch down on, tools/physics_bound.py) it declines (`aborted`) or times out,
+# never crashing (docs/RESULTS.md "The deck pilot", "The old pilots on the deck benchmark's own seeds"). The paper's
+# law as printed stays the `paper` preset, and the matrix law with our fixes `tagland` (the default until 2026-12).
+DEFAULT_CONTROLLER = "deck"
+
 PRESETS: dict[str, PilotConfig] = {
     "paper": PilotConfig(name="paper"),
     "tagland": PilotConfig(

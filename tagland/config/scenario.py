@@ -21,6 +21,7 @@ from pydantic import Field, ValidationInfo, field_validator, model_validator
 
 from tagland.config.base import StrictModel
 from tagland.config.faults import FaultSpec
+from tagland.config.pilot import DEFAULT_CONTROLLER
 from tagland.config.target_hint import TargetHintConfig
 from tagland.config.waypoints import AREA_M, MAX_ROVER_SPEED_M_S, load_waypoints  # AREA_M: every position's bound
 
@@ -75,7 +76,7 @@ class ScenarioConfig(StrictModel):
     decoy_tags: int = Field(0, ge=0, le=20, description="tag36h11 tags on the ground near the path: other ids, from 2 on also a board id.")
 
     # --- the pilot ---
-    controller: str = Field("tagland", description="Pilot preset name (see tagland.config.pilot.PRESETS).")
+    controller: str = Field(DEFAULT_CONTROLLER, description="Pilot preset name (see tagland.config.pilot.PRESETS).")
     profile: Profile = Field("linear", description="Matrix-law profile: 'linear' (eq. 9-10) or 'table' (Fig. 4).")
 
     # --- the run ---

@@ -143,16 +143,13 @@ def test_live_log_serves_on_loopback(tmp_path):
     assert (tmp_path / "f.mcap").stat().st_size > 0
 
 
-@pytest.mark.slow  # a closed-loop flight (14 s simulated)
-def test_json_channels_one_type_a_field(flight):
-    """Foxglove's JSON-schema reader takes one type per field (a union such as ["number", "null"]
-    drops the channel): every schema field has one type, and every value sent is of that type."""
+def _json_fields_seen(path) -> dict[str, set]:
+    """Each JSON channel's fields sent, asserting one type a schema field and every value of that type."""
     from mcap.reader import make_reader
 
-    out, _ = flight
     kinds = {"string": str, "integer": int, "number": (int, float), "boolean": bool}
     seen: dict[str, set] = {}
-    with open(out / "flight.mcap", "rb") as f:
+    with open(path, "rb") as f:
         for schema, channel, message in make_reader(f).iter_messages():
             if channel.message_encoding != "json":
                 continue
@@ -162,5 +159,18 @@ def test_json_channels_one_type_a_field(flight):
                 expected = kinds[props[key]["type"]]
                 assert isinstance(value, expected) and not (expected is int and isinstance(value, bool)), (key, value)
                 seen.setdefault(channel.topic, set()).add(key)
-    assert {"state", "height_estimate_m", "cell_i"} <= seen["/pilot/status"]
+    return seen
+
+
+@pytest.mark.slow  # two closed-loop flights (14 s simulated each)
+def test_json_channels_one_type_a_field(flight, tmp_path):
+    """Foxglove's JSON-schema reader takes one type per field (a union such as ["number", "null"]
+    drops the channel): every schema field has one type, and every value sent is of that type. The
+    default (deck) pilot selects no matrix cell, so the matrix law flies too, for the cell's fields."""
+    out, _ = flight
+    seen = _json_fields_seen(out / "flight.mcap")
+    assert {"state", "height_estimate_m"} <= seen["/pilot/status"]
     assert {"mode", "armed", "sp_thrust"} <= seen["/autopilot"]
+    simulate(ScenarioConfig(max_duration=14.0, controller="tagland"), tmp_path / "matrix", video=False)
+    matrix = _json_fields_seen(tmp_path / "matrix" / "flight.mcap")
+    assert {"state", "height_estimate_m", "cell_i"} <= matrix["/pilot/status"]
