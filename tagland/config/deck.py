@@ -231,8 +231,10 @@ class DeckLawConfig(StrictModel):
                             "landing, fly to where it will be reachable and followable and wait for it there "
                             "(tagland.control.deck_intercept; in 3.8-5 m/s of wind the vehicle falls behind on the "
                             "upwind leg of the circle and loses the deck). Off: on the wind tuning batches it moved "
-                            "landings little and it acted in 2.5 m/s of wind, the push it reads through the drag's "
-                            "slope overstating the wind by ~40 % (docs/RESULTS.md, the deck pilot's tenth round).")
+                            "landings little and it acted in 2.5 m/s of wind: in gusty air the mean push the vehicle "
+                            "leans against is ~40 % above the steady model's (the gusts' drag averaged in), and a "
+                            "one-sigma gust on top of it counts the gusts twice (docs/RESULTS.md, the deck "
+                            "pilot's tenth round).")
     intercept_margin_deg: float = Field(2.0, ge=0.0, le=45.0, description="... followable while keeping pace with a "
                                         "one-sigma gust on the steady wind needs at most the lean limit "
                                         "(grid.max_tilt_deg) less this, deg: the attitude loop's overshoot (the "
