@@ -256,6 +256,13 @@ class DeckLawConfig(StrictModel):
     search_speed_m_s: float = Field(4.0, gt=0.0, le=20.0, description="Search ground speed, m/s.")
     search_overlap: float = Field(0.8, gt=0.0, le=1.0, description="Leg spacing = this x the camera footprint's "
                                   "short side at the search altitude.")
+    search_descend_after_s: float = Field(15.0, gt=0.0, le=3600.0, description="Each this long of pattern flight "
+                                          "without a sighting, the search altitude steps down, s.")
+    search_descend_ratio: float = Field(0.85, gt=0.0, le=1.0, description="... multiplied by this (1: never; the "
+                                        "tag 18 % wider in pixels per step).")
+    search_floor_m: float = Field(5.0, gt=0.5, le=100.0, description="... down to this, m (a 0.5 m tag is ~20 px "
+                                  "from 5 m at the default camera, seen through 3 px of blur from 6 m and not from "
+                                  "7 m: docs/RESULTS.md, speed's ninth round; never below where the search began).")
     search_max_tilt_deg: float = Field(35.0, gt=0.0, lt=60.0, description="Tilt limit while searching or homing "
                                      "(hovering in 5 m/s of wind and a gust takes ~30 deg).")
     hint_sigma_m: float = Field(3.0, gt=0.0, le=100.0, description="Position sigma of a rover's GNSS hint, m (at "

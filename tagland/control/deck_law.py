@@ -366,7 +366,7 @@ class DeckLaw:
         if (wait := self._wait(g, veh)) is not None:
             return wait
         moving = (0.0, 0.0)  # the target's velocity: a deck predicted or reported on the move is met, not trailed
-        alt = c.mission.takeoff_altitude_m
+        alt = self.search_pattern.altitude_m(base := c.mission.takeoff_altitude_m)  # lower while nothing is found
         chase = None
         hinted = g is not None and self.tracker.hint_age(t) <= c.deck.hint_fresh_s
         # the chase only when no fresh hint wins: its target is where the square starts if the chase finds nothing
@@ -381,7 +381,7 @@ class DeckLaw:
             if self._chasing:  # the chase found nothing: the square starts where the deck should have been
                 self.search_pattern.restart(self.chase.last_target)
                 self._chasing = False
-            target = self.search_pattern.waypoint(pose, alt, self._focal, self._size)
+            target = self.search_pattern.waypoint(pose, base, self._focal, self._size, t)
         else:
             return None
         if target is None:

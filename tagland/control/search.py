@@ -4,6 +4,12 @@ The pattern starts where the search starts (the vehicle's position, world NED) a
 east, south, west of lengths s, s, 2s, 2s, 3s, ... with s = `search_overlap` x the short side of the
 camera's footprint at the search altitude (2 h tan(half field of view), from the focal length and the
 image size), so that neighbouring legs' footprints overlap; past `search_radius_m` it starts again.
+The altitude steps down while the pattern finds nothing: the detector's range is unknown in flight (a 0.5 m tag
+is ~11 px from 9.3 m and went unseen through 1.5 px of blur for 120 s of an unnamed sweep's trial, yet was seen
+from 7 m), so each `search_descend_after_s` of pattern flight multiplies the altitude by `search_descend_ratio`
+(the tag ~18 % wider in pixels at each step, the same ratio from any height), down to `search_floor_m` (never
+below where the search began), and the legs are laid out again at the new footprint's spacing. It never climbs
+back within a flight: what hid the board (blur, haze, a dim scene) does not go away.
 `steer_to` flies to a point at the search altitude: the velocity towards it (bounded by
 `search_speed_m_s`), plus the point's own velocity when it moves (a rover reporting its GNSS fix: flying
 to where it is, not with it, never caught a 5 m/s car), fed forward through the drag fit, the velocity
@@ -26,6 +32,7 @@ _K_POS = 0.6  # 1/s: velocity asked per metre to go
 _K_VEL = 1.5  # m/s^2 per m/s of velocity error
 _K_ALT = 0.8  # downward m/s per metre above the search altitude
 _DIRS = ((1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0))  # north, east, south, west
+_GAP_S = 0.5  # a longer gap between two pattern steps was time spent on something else (tracking, a chase)
 
 
 class SearchPattern:
@@ -37,6 +44,16 @@ class SearchPattern:
         self._centre: np.ndarray | None = None
         self._points: list[np.ndarray] = []
         self._k = 0
+        self._steps = 0  # altitude steps taken down, this flight
+        self._flown_s = 0.0  # pattern flight since the last step, s
+        self._last_t: float | None = None
+
+    def altitude_m(self, base_m: float) -> float:
+        """The search altitude now: base_m stepped down while the pattern found nothing, m."""
+        d = self.cfg.deck
+        if not math.isfinite(base_m):
+            return base_m
+        return max(base_m * d.search_descend_ratio ** self._steps, min(d.search_floor_m, base_m))
 
     def restart(self, centre_ne) -> None:
         """The next pattern starts at centre_ne (world NE), or where the vehicle is when it starts (None)."""
@@ -52,16 +69,31 @@ class SearchPattern:
     def spacing_m(self, altitude_m: float, focal_px: float | None, size: tuple[int, int]) -> float:
         return max(self.cfg.deck.search_overlap * 2.0 * self.footprint_half_m(altitude_m, focal_px, size), 1.0)
 
-    def waypoint(self, pose, altitude_m: float, focal_px: float | None, size: tuple[int, int]):
+    def waypoint(self, pose, base_m: float, focal_px: float | None, size: tuple[int, int], t: float):
+        """The point to fly to at time t (s), world NE, on the pattern flown at `altitude_m(base_m)`."""
         if self._centre is None:
             self._centre = pose.position_ned[:2].copy()
+        self._count(t, base_m)
         if not self._points:
-            self._points = self._legs(self.spacing_m(altitude_m, focal_px, size))
+            self._points = self._legs(self.spacing_m(self.altitude_m(base_m), focal_px, size))
+            near = [float(np.linalg.norm(pose.position_ned[:2] - q)) for q in self._points]
+            self._k = int(np.argmin(near)) if self._k and np.all(np.isfinite(near)) else 0  # a new step: go on nearby
         p = self._points[self._k]
         if np.linalg.norm(pose.position_ned[:2] - p) < _REACHED_M:
             self._k = (self._k + 1) % len(self._points)
             p = self._points[self._k]
         return p
+
+    def _count(self, t: float, base_m: float) -> None:
+        d = self.cfg.deck
+        if self._last_t is not None and 0.0 < t - self._last_t <= _GAP_S:
+            self._flown_s += t - self._last_t
+        self._last_t = t
+        if self._flown_s >= d.search_descend_after_s:
+            self._flown_s = 0.0
+            if self.altitude_m(base_m) > min(d.search_floor_m, base_m):  # above the floor: a step down
+                self._steps += 1
+                self._points = []  # laid out again at the lower altitude's spacing
 
     def _legs(self, s: float) -> list[np.ndarray]:
         if not (np.all(np.isfinite(self._centre)) and math.isfinite(s) and s > 0.0):

@@ -79,7 +79,7 @@ def test_the_square_starts_where_it_is_told_and_its_spacing_is_the_footprints():
     class _Pose:
         position_ned = np.array([0.0, 0.0, -8.0])
 
-    first = sq.waypoint(_Pose(), 8.0, 205.46, (640, 480))
+    first = sq.waypoint(_Pose(), 8.0, 205.46, (640, 480), 0.0)
     assert np.allclose(first, (30.0 + sq.spacing_m(8.0, 205.46, (640, 480)), -4.0))  # the first leg, north
 
 
