@@ -5,7 +5,9 @@ and with the video, in this process on one OpenCV thread, and reports CPU ms per
 for each stage (exclusive: a stage's calls into another stage count there):
 
 - physics: the MuJoCo step and what the world does around it (rover, motors, rotor wrench, contacts);
-- flight_controller: the autopilot's cascade (`FlightController.update`);
+  the steps run compiled several at a time (`SimWorld._run_compiled`) include the autopilot's rate loop;
+- flight_controller: the autopilot's cascade (`FlightController.update`, and `holds` / `resume` around
+  the compiled steps);
 - render: the planar camera renderer;
 - detect: the tracking AprilTag detector (with video also the overlay's detection of frames the pilot skips);
 - observe: detections -> observation (board pose, deck estimate);
@@ -31,6 +33,9 @@ import typer
 
 STAGES = {
     "tagland.sim.world:SimWorld._step": "physics",
+    "tagland.sim.world:SimWorld._run_compiled": "physics",
+    "tagland.sim.flight_controller:FlightController.holds": "flight_controller",
+    "tagland.sim.flight_controller:FlightController.resume": "flight_controller",
     "tagland.sim.flight_controller:FlightController.update": "flight_controller",
     "tagland.sim.render:PlanarRenderer.render": "render",
     "tagland.vision.tracking:TrackingDetector.detect": "detect",

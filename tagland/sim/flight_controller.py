@@ -46,8 +46,9 @@ import numpy as np
 
 from tagland.flight.failsafe import offboard_lost, setpoint_overdue
 from tagland.frames import euler_of_rows, euler_to_R
-from tagland.sim.control_loops import R9, Allocation, AttitudeRateLoop, VelocityLoop, matmul9, rate_step
+from tagland.sim.control_loops import R9, Allocation, AttitudeRateLoop, VelocityLoop, rate_step
 from tagland.sim.hexacopter import HexacopterParams
+from tagland.sim.kernels import matmul9
 from tagland.sim.land_detector import LandDetectorInput, MulticopterLandDetector
 from tagland.sim.px4_navigator import Px4ModesMixin, land_speed, takeoff_reached
 from tagland.sim.px4_params import FlightControllerParams, PX4Params
@@ -139,6 +140,7 @@ class FlightController(Px4ModesMixin):
         self._pos_out = None
         self._pos_mode = None
         self._R_sp: R9 = (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0)
+        self.rate_input: tuple[R9, bool, float] | None = None  # the last rate loop's (R_sp, landed, force)
 
     # ---- Autopilot protocol ----------------------------------------------------------------
     def state(self) -> VehicleState:
@@ -221,16 +223,12 @@ class FlightController(Px4ModesMixin):
         every `POSITION_EVERY`-th (`POSITION_HZ`), as PX4 runs mc_pos_control on each local-position estimate.
         """
         self.now = t
-        if t - self._est_err_t >= ESTIMATE_ERROR_PERIOD_S - 1e-9:  # EKF error: Gauss-Markov at 50 Hz
+        if self._estimate_error_due(t):  # EKF error: Gauss-Markov at 50 Hz
             phi = math.exp(-(t - self._est_err_t) / self.c.estimate_error_tau_s)
             c, noise = math.sqrt(1 - phi * phi), self._est_rng.normal(size=6).tolist()
             self._est_err_f = [phi * e + c * s * n for e, s, n in zip(self._est_err_f, self._est_sigma_f, noise)]
             self._est_err_t = t
-        e0, e1, e2, e3, e4, e5 = self._est_err_f
-        (pn, pe, pd), (vn, ve, vd), (gn, ge, gd) = kin.pos, kin.vel, self.position_glitch_ned
-        est = Kinematics((pn + e0 + gn, pe + e1 + ge, pd + e2 + gd), (vn + e3, ve + e4, vd + e5),
-                         matmul9(kin.R, self.R_bias), kin.omega)
-        self._est = est
+        est = self._est = self._estimate(kin)
         if not self.armed:
             self._collective = 0.0
             self._pos_due = 0.0
@@ -246,14 +244,14 @@ class FlightController(Px4ModesMixin):
             R_sp, collective = self._target_R, self._target[3]
             self._pos_due = 0.0
         else:
-            if t >= self._pos_due - 1e-9 or self._pos_out is None or self._pos_mode != self.mode:
+            if self._position_due(t):
                 self._pos_out = self._position_control(est)
                 self._pos_mode = self.mode
                 self._pos_due = t + 1.0 / POSITION_HZ
             R_sp, collective = self._pos_out
             if self.landed:  # mc_pos_control idles on the ground (TakeoffHandling: no take-off asked for)
                 collective = 0.0
-        if t >= self._land_due - 1e-9:
+        if self._land_detector_due(t):
             self._land_due = t + 1.0 / LAND_DETECTOR_HZ
             self._land_detector(est, collective)
             if not self.armed:
@@ -266,8 +264,43 @@ class FlightController(Px4ModesMixin):
             collective = 0.0
         self._collective = collective
         self._R_sp = R_sp
-        return rate_step(self.attitude_loop, self.allocation, R_sp, est.R, est.omega, self.landed,
-                         self.thrust_model.force(collective) if collective > 0 else 0.0)
+        force = self.thrust_model.force(collective) if collective > 0 else 0.0
+        self.rate_input = (R_sp, self.landed, force)
+        return rate_step(self.attitude_loop, self.allocation, R_sp, est.R, est.omega, self.landed, force)
+
+    # ---- the rate loop alone between the slower loops (sim/world.py runs it compiled, kernels.run_steps) ----
+    def holds(self, t: float) -> bool:
+        """Whether `update(t, kin)`, called next with nothing else called in between, would only run the rate
+        loop on the last update's `rate_input` (R_sp, landed, collective force): armed, no estimate error,
+        offboard check, position step or land detector step due at t, and the offboard target unchanged."""
+        if not self.armed or self._estimate_error_due(t) or self._land_detector_due(t):
+            return False
+        if offboard_lost(self.mode, self._target_t, t, self.px4["COM_OF_LOSS_T"]):
+            return False
+        if self.mode == FlightMode.OFFBOARD:
+            return self._target_R_key == self._target
+        return not self._position_due(t)
+
+    def resume(self, t: float, kin: Kinematics) -> None:
+        """The state `update(t, kin)` leaves when it `holds(t)`, after its rate loop ran elsewhere."""
+        self.now = t
+        self._est = self._estimate(kin)
+
+    def _estimate(self, kin: Kinematics) -> Kinematics:
+        """The EKF's estimate: truth plus the estimate error, the position glitch and the attitude bias."""
+        e0, e1, e2, e3, e4, e5 = self._est_err_f
+        (pn, pe, pd), (vn, ve, vd), (gn, ge, gd) = kin.pos, kin.vel, self.position_glitch_ned
+        return Kinematics((pn + e0 + gn, pe + e1 + ge, pd + e2 + gd), (vn + e3, ve + e4, vd + e5),
+                          matmul9(kin.R, self.R_bias), kin.omega)
+
+    def _estimate_error_due(self, t: float) -> bool:
+        return t - self._est_err_t >= ESTIMATE_ERROR_PERIOD_S - 1e-9
+
+    def _position_due(self, t: float) -> bool:
+        return t >= self._pos_due - 1e-9 or self._pos_out is None or self._pos_mode != self.mode
+
+    def _land_detector_due(self, t: float) -> bool:
+        return t >= self._land_due - 1e-9
 
     def _position_control(self, k: Kinematics) -> tuple[R9, float]:
         """mc_pos_control: this mode's velocity setpoint (NED) from the position setpoint, then the velocity loop."""

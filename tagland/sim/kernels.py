@@ -1,5 +1,6 @@
 """The simulator's per-physics-step arithmetic, compiled (numba): the rotor wrench, the motor lag and
-the flight controller's rate loop and mixer, each run 250 times a simulated second.
+the flight controller's rate loop and mixer, each run 250 times a simulated second; and `run_steps`,
+which runs several whole physics steps (MuJoCo's own mj_step included) in one call.
 
 In plain Python these were most of a physics step (~60 of ~85 us on the dev machine, the MuJoCo
 step itself ~8 us). They are the same float operations, in the same order, as the Python they
@@ -9,8 +10,8 @@ comparisons Python makes (NaN passes through as it did).
 
 `cache=True`: the machine code is kept beside this file (`__pycache__`), so a process, or a batch
 worker, loads it instead of compiling (compiling takes seconds; loading well under one).
-Callers: sim/world.py (rotor wrench, motor lag, motor references), sim/control_loops.py (rate loop,
-allocation). Frames: as the callers' (MuJoCo NWU / FLU for the wrench, NED / FRD for the controller).
+Callers: sim/world.py (rotor wrench, motor lag, motor references, deck joints, `run_steps`),
+sim/control_loops.py (rate loop, allocation, `matmul9`). Frames: as the callers' (MuJoCo NWU / FLU for the wrench, NED / FRD for the controller).
 """
 
 from __future__ import annotations
@@ -209,3 +210,81 @@ def rate_loop_and_mix(R_sp, R, omega, landed, integ, g, J, total_force, cols, we
     """`rate_torque`, then `rotor_forces` and `motor_commands` of it: one call a rate-loop step."""
     tx, ty, tz = rate_torque(R_sp, R, omega, landed, integ, g, J)
     return motor_commands(rotor_forces(total_force, tx, ty, tz, cols, weak, fmax), kf, w0, wmax)
+
+
+def matmul9(a, b):
+    """a @ b of two row-major 3x3 matrices (9-tuples): plain Python, and compiled as `_matmul9`."""
+    a00, a01, a02, a10, a11, a12, a20, a21, a22 = a
+    b00, b01, b02, b10, b11, b12, b20, b21, b22 = b
+    return (a00 * b00 + a01 * b10 + a02 * b20, a00 * b01 + a01 * b11 + a02 * b21, a00 * b02 + a01 * b12 + a02 * b22,
+            a10 * b00 + a11 * b10 + a12 * b20, a10 * b01 + a11 * b11 + a12 * b21, a10 * b02 + a11 * b12 + a12 * b22,
+            a20 * b00 + a21 * b10 + a22 * b20, a20 * b01 + a21 * b11 + a22 * b21, a20 * b02 + a21 * b12 + a22 * b22)
+
+
+def ned_state(qp, qv, R):
+    """(pos, vel, R, omega) in world NED / body FRD of the vehicle's free joint (qpos 3, qvel 6: world NWU,
+    body FLU) and its xmat (9, NWU <- FLU): plain Python on lists, and compiled as `_ned_state`."""
+    return ((qp[0], -qp[1], -qp[2]), (qv[0], -qv[1], -qv[2]),
+            (R[0], -R[1], -R[2], -R[3], R[4], R[5], -R[6], R[7], R[8]), (qv[3], -qv[4], -qv[5]))
+
+
+_matmul9 = njit(cache=True)(matmul9)
+_ned_state = njit(cache=True)(ned_state)
+
+
+@njit(cache=True)
+def deck_joint_errors(target, q):
+    """Each deck joint's target minus its position, the yaw wrapped to [-pi, pi)."""
+    e = np.empty(6)
+    for i in range(6):
+        e[i] = target[i] - q[i]
+    e[2] = (e[2] + math.pi) % (2.0 * math.pi) - math.pi
+    return e
+
+
+@njit(cache=True)
+def deck_joint_velocities(joints, q, v):
+    """The joint-driven deck: v = feed + 10 (target - q) per joint, written into v (the MjData's qvel);
+    joints: the six targets, then the six feed-forward velocities."""
+    e = deck_joint_errors(joints[:6], q)
+    for i in range(6):
+        v[i] = joints[6 + i] + 10.0 * e[i]
+
+
+@njit(cache=True)
+def run_steps(n, mj_step, model, data, fc_phase, fc_every, rover_q, rover_v, joints, winds, R, qv, qp, xfrc,
+              ncon, warnings, bad, motor_w, w_ref, lags, wrench_k, R_sp, R_bias, landed, force, integ, gains, J, cols,
+              weak, rotor, out):
+    """Up to n physics steps of sim/world.py `SimWorld._step`, while the autopilot only runs its rate loop on a
+    setpoint that holds (FlightController.holds): the deck joints (n x 12: `deck_joint_velocities`), the autopilot's rate
+    loop and mixer on its estimate (R_bias; R_sp, landed, force held), the motors, the rotor wrench in the wind
+    (winds: n x 3, or 1 x 3 when steady), MuJoCo's mj_step (sim/mujoco_native.py). model, data: the structs'
+    addresses; R, qv, qp, xfrc, ncon, warnings: views into the MjData; lags: the motor lag's (up, down) factors;
+    rotor: (max rotor thrust, motor constant, idle and max rotor speed).
+
+    Returns the number of steps run: n, or fewer when a step ends in a contact or with the warning `bad`
+    counted (the caller takes over there). out: the vehicle's qpos, qvel and xmat (18) before the last
+    rate-loop step, then that step's index (-1: none), then the NWU up velocity before the last step.
+    """
+    fmax, kf, w0, wmax = rotor[0], rotor[1], rotor[2], rotor[3]
+    out[18] = -1.0
+    for j in range(n):
+        deck_joint_velocities(joints[j], rover_q, rover_v)
+        if (fc_phase + j) % fc_every == 0:
+            _, _, R_kin, omega = _ned_state(qp, qv, R)
+            u = rate_loop_and_mix(R_sp, _matmul9(R_kin, R_bias), omega, landed, integ, gains, J, force, cols, weak,
+                                  fmax, kf, w0, wmax)
+            motor_references(u, True, wmax, w0, w_ref)
+            out[0:3] = qp
+            out[3:9] = qv
+            out[9:18] = R
+            out[18] = j
+        motors_follow(motor_w, w_ref, lags[0], lags[1])
+        f = rotor_wrench(R, qv, winds[j if winds.shape[0] > 1 else 0], motor_w, wrench_k)
+        for i in range(6):
+            xfrc[i] = f[i]
+        out[19] = qv[2]
+        mj_step(model, data)
+        if warnings[bad] != 0 or ncon[0] != 0:
+            return j + 1
+    return n

@@ -86,7 +86,7 @@ class _Frames:
         any from `still_needed()` on (the oldest content the vision link may still deliver: a camera
         frozen since before the pilot's first look repeats a frame nobody has used yet; asked only
         when a frame is captured)."""
-        if t + 1e-9 >= self.next_index * self.period:
+        if self.is_due(t):
             k, still_needed = self.next_index, still_needed()
             self.poses[k] = (t, *self.world.camera_pose(), self.world.deck_pose())
             self.next_index += 1
@@ -97,6 +97,10 @@ class _Frames:
                 self.parts.pop(old, None)
             return k
         return None
+
+    def is_due(self, t: float) -> bool:
+        """Whether the next frame is captured at (or before) t."""
+        return t + 1e-9 >= self.next_index * self.period
 
     def image(self, k: int) -> np.ndarray:
         if k not in self.images:
@@ -232,8 +236,19 @@ def _run(sc, pcfg, world, pilot, detect, frames, telem, log, apply_setpoint, bui
             if core.disarm_request is not None:  # the touchdown guard's (flight/core.py)
                 fc.disarm(force=core.disarm_request.kind == "force_disarm")
 
-    verdict = None
-    for n in range(n_max + 1):
+    every = [history_every, pilot_every, telem_every, judge_every] + ([prog_every] if progress is not None else [])
+
+    def next_step_due(n: int) -> int:
+        """The next step after n at which this loop has something to do; the steps before it only step the
+        physics. Without faults, `effects.step` only delivers the vision link's arrivals, which are read
+        at the steps this loop acts on: they are delivered there (up to the step before, then the step's own)."""
+        if world.in_contact or effects.faults:
+            return n + 1
+        m = min(min(n_max, (n // e + 1) * e) for e in every)
+        return next((j for j in range(n + 1, m) if frames.is_due(j * dt)), m)
+
+    verdict, n = None, 0
+    while True:
         t = world.time
         k = frames.capture_due(t, effects.oldest_content_needed)
         if k is not None:
@@ -269,8 +284,12 @@ def _run(sc, pcfg, world, pilot, detect, frames, telem, log, apply_setpoint, bui
                 break
         if progress is not None and n % prog_every == 0:
             progress(min(1.0, t / sc.max_duration))
-        if n < n_max:
-            world.step_physics()
+        if n >= n_max:
+            break
+        ran = world.step_physics(next_step_due(n) - n, until_contact=True)
+        n += ran
+        if ran > 1:  # the arrivals by the step before, as the frame capture of this step sees them
+            effects.step((n - 1) * dt, fc)
     if verdict is None:
         verdict = judge.at_time_limit(core.status.state, core.first_detection_s is not None)
     if writer is not None:

@@ -6,6 +6,7 @@ time) and the real-time MAVLink vehicle (`tagland sim --mavlink`). API:
     world = SimWorld(scenario)          # tagland.config.scenario.ScenarioConfig
     world.autopilot                     # FlightController, a tagland.flight.autopilot.Autopilot
     world.step_physics(n=1)             # n physics steps of world.dt (default 1/250 s, PX4's Gazebo step)
+    world.step_physics(n, until_contact=True)  # the same, stopping after a step that ends in contact
     world.advance(t)                    # step until world.time >= t
     world.time                          # simulated seconds since start
     world.truth()                       # Truth: vehicle and rover ground truth (world NED)
@@ -34,7 +35,7 @@ from tagland.errors import UserError
 from tagland.frames import R_to_euler, ned_to_heading
 from tagland.sim.flight_controller import RATE_HZ, FlightController, Kinematics
 from tagland.sim.px4_params import FlightControllerParams
-from tagland.sim import kernels
+from tagland.sim import kernels, mujoco_native
 from tagland.sim.gimbal_camera import camera_pose
 from tagland.sim.hexacopter import DEFAULT_PARAMS, HexacopterParams
 from tagland.sim.deck_motion import DeckAttitude, deck_motion_from_scenario
@@ -186,6 +187,15 @@ class SimWorld:
         self._qv_view = self.data.qvel[self._vv : self._vv + 6]
         self._qp_view = self.data.qpos[self._vq : self._vq + 3]
         self._xfrc_view = self.data.xfrc_applied[self._vb]
+        # what kernels.run_steps takes besides those: MuJoCo's mj_step and the counters it watches
+        self._mj_step = mujoco_native.mj_step_function()
+        self._model_addr, self._data_addr = self.model._address, self.data._address
+        self._ncon, self._warnings = mujoco_native.ncon_view(self.data), mujoco_native.warning_counts(self.data)
+        self._bad_index = int(mujoco.mjtWarning.mjWARN_BADQACC)
+        self._lags = np.array([self._lag_up, self._lag_down])
+        a = self.autopilot.allocation  # the rate loop's mixer and motor law (control_loops.rate_step's)
+        self._rotor_consts = np.array([a.f_max, a.p.motor_constant, a.p.idle_rot_velocity, a.p.max_rot_velocity])
+        self._run_out = np.zeros(20)
         self._up_before = 0.0
         self._renderer = None
         self.decoys: tuple = ()  # decoy tags on the ground (tagland.sim.decoys), placed with the renderer
@@ -194,13 +204,71 @@ class SimWorld:
         self.autopilot.update(0.0, self._fc_kinematics())
 
     # ---- stepping --------------------------------------------------------------------------
-    def step_physics(self, n: int = 1) -> None:
-        for _ in range(n):
-            self._step()
+    def step_physics(self, n: int = 1, until_contact: bool = False) -> int:
+        """n physics steps, or (until_contact) fewer: up to the first that ends with the vehicle `in_contact`.
+        Returns how many ran."""
+        done = 0
+        while done < n and not (until_contact and done and self.in_contact):
+            done += self._steps_from_here(n - done)
+        return done
 
     def advance(self, t: float) -> None:
-        while self.time < t - 1e-9:
-            self._step()
+        n = 0
+        while (self._steps + n) * self.dt < t - 1e-9:  # the steps until self.time >= t - 1e-9
+            n += 1
+        self.step_physics(n)
+
+    def _steps_from_here(self, n: int) -> int:
+        """Up to n physics steps; returns how many ran. The first is `_step`, the whole autopilot update in
+        Python; the ones after it, while the autopilot's rate loop holds its setpoint (FlightController.holds),
+        nothing touches and the physics is sound, run compiled in one call (kernels.run_steps), to the same floats."""
+        self._step()
+        fc, k = self.autopilot, 0
+        if n == 1 or self.diverged is not None or self._contacts is not _NO_CONTACT or fc.rate_input is None:
+            return 1
+        while k < n - 1 and ((self._steps + k) % self._fc_every or fc.holds((self._steps + k) * self.dt)):
+            k += 1
+        return 1 + (self._run_compiled(k) if k else 0)
+
+    def _run_compiled(self, k: int) -> int:
+        steps0, dt, rows = self._steps, self.dt, []
+        for j in range(k):
+            t = (steps0 + j) * dt
+            rows += self._deck_joints(self.path.state(t), self.deck_motion.at(t))
+        joints = np.array(rows).reshape(k, 12)
+        if self._gusty:
+            wind_state = self.wind.rng.bit_generator.state, self.wind.gust
+            winds = [self.wind.step(dt) for _ in range(k)]
+            wind_rows = np.array(winds)
+        else:
+            wind_rows = self._wind_ned.reshape(1, 3)
+        fc = self.autopilot
+        R_sp, landed, force = fc.rate_input
+        loop, alloc = fc.attitude_loop, fc.allocation
+        out = self._run_out
+        done = kernels.run_steps(k, self._mj_step, self._model_addr, self._data_addr, steps0 % self._fc_every,
+                                 self._fc_every, self._rq_view, self._rv_view, joints, wind_rows, self._R_view,
+                                 self._qv_view, self._qp_view, self._xfrc_view, self._ncon, self._warnings,
+                                 self._bad_index, self.motor_w, self._w_ref, self._lags, self._wrench_k, R_sp,
+                                 fc.R_bias, landed, force, loop.integ, loop.gains, loop.J, alloc.cols, alloc.weak,
+                                 self._rotor_consts, out)
+        if self._gusty:
+            if done < k:  # the steps not run have drawn their gusts: draw again only the ones that ran
+                self.wind.rng.bit_generator.state, self.wind.gust = wind_state
+                winds = [self.wind.step(dt) for _ in range(done)]
+            self._wind_ned = winds[done - 1]
+        last_fc = int(out[18])
+        if last_fc >= 0:
+            o = out.tolist()
+            fc.resume((steps0 + last_fc) * dt, Kinematics(*kernels.ned_state(o[0:3], o[3:9], o[9:18])))
+        self._up_before = out[19]
+        self._steps += done
+        self.time = self._steps * dt
+        if self._bad_qacc.number:
+            self.diverged = f"the physics diverged at t = {(self._steps - 1) * dt:.3f} s (NaN/inf or huge acceleration)"
+        if self.data.ncon:
+            self._update_contacts()
+        return done
 
     def _step(self) -> None:
         if self.diverged is not None:  # nothing moves any more: the judge ends the flight
@@ -255,19 +323,20 @@ class SimWorld:
         self._rotor_tuples = [(*map(float, r), float(di)) for r, di in zip(self._rotor_flu, self._dirs)]
         self._wrench_k = kernels.wrench_constants(self._com_tuple, self._rotor_laws, self._frame_drag, self._rotor_tuples)
 
+    @staticmethod
+    def _deck_joints(s: RoverState, k: DeckAttitude) -> tuple[float, ...]:
+        """The deck joints' six targets and six feed-forward velocities, of the rover's path and the deck's
+        motion. MuJoCo NWU / FLU: east and yaw flip; heave is up; a +y hinge pitches the bow down."""
+        return (s.north, -s.east, -s.yaw, k.heave, -k.pitch, k.roll,
+                s.v_north, -s.v_east, -s.yaw_rate, k.heave_rate, -k.pitch_rate, k.roll_rate)
+
     def _set_rover(self, s: RoverState, snap: bool = False) -> None:
-        k = self._deck_now()
-        # MuJoCo NWU / FLU: east and yaw flip; heave is up; a +y hinge pitches the bow down
-        q0, q1, q2, q3, q4, q5 = self._rq_view.tolist()
-        e0, e1, e2 = s.north - q0, -s.east - q1, -s.yaw - q2
-        e3, e4, e5 = k.heave - q3, -k.pitch - q4, k.roll - q5
-        e2 = (e2 + math.pi) % (2.0 * math.pi) - math.pi
+        joints = np.array(self._deck_joints(s, self._deck_now()))
         if snap:
-            self._rq_view[:] = [q0 + e0, q1 + e1, q2 + e2, q3 + e3, q4 + e4, q5 + e5]
-            e0 = e1 = e2 = e3 = e4 = e5 = 0.0
-        # joint-driven deck: velocities set every step
-        self._rv_view[:] = [s.v_north + 10.0 * e0, -s.v_east + 10.0 * e1, -s.yaw_rate + 10.0 * e2,
-                            k.heave_rate + 10.0 * e3, -k.pitch_rate + 10.0 * e4, k.roll_rate + 10.0 * e5]
+            self._rq_view[:] = self._rq_view + kernels.deck_joint_errors(joints[:6], self._rq_view)
+            self._rv_view[:] = joints[6:] + 10.0 * 0.0
+            return
+        kernels.deck_joint_velocities(joints, self._rq_view, self._rv_view)  # joint-driven deck: every step
 
     def _update_contacts(self) -> None:
         deck = ground = body = False
@@ -290,10 +359,7 @@ class SimWorld:
 
     def _fc_kinematics(self) -> Kinematics:
         """The same as `_kinematics`, in the plain floats the flight controller takes (no numpy per step)."""
-        qn, qw, qu = self._qp_view.tolist()
-        vx, vy, vz, wx, wy, wz = self._qv_view.tolist()
-        r00, r01, r02, r10, r11, r12, r20, r21, r22 = self._R_view.tolist()
-        return Kinematics((qn, -qw, -qu), (vx, -vy, -vz), (r00, -r01, -r02, -r10, r11, r12, -r20, r21, r22), (wx, -wy, -wz))
+        return Kinematics(*kernels.ned_state(self._qp_view.tolist(), self._qv_view.tolist(), self._R_view.tolist()))
 
     def truth(self) -> Truth:
         k = self._kinematics()
