@@ -171,8 +171,10 @@ class DeckIntercept:
         c = self.config
         d = c.deck
         self.plan = None
+        if not d.intercept:
+            return
         k, (bn, be) = air_model(drag.k, push_ne, g["pose"].velocity_ned[:2], c.airframe.drag_per_s)
-        if not (d.intercept and math.isfinite(bn) and math.isfinite(be)):
+        if not (math.isfinite(bn) and math.isfinite(be)):
             return
         if self._wind is None or not 0.0 <= t - self._wind[0] <= 1.0:
             self._wind, self.gust_m_s2 = (t, bn, be), 0.0

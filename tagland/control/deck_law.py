@@ -49,11 +49,12 @@ import math
 from tagland.config.pilot import PilotConfig
 from tagland.control.airframe import TouchdownTilt
 from tagland.control.deck_chase import DeckChase
-from tagland.control.deck_commit import commit_reason, final_off_reason
-from tagland.control.deck_contact import contact_reason, contact_tip_share
+from tagland.control.deck_commit import commit_reason
+from tagland.control.deck_contact import contact_tip_share
 from tagland.control.deck_descent import descent_accel
 from tagland.control.deck_intercept import DeckIntercept, keep_pace_accel
 from tagland.control.deck_tracker import DeckTracker
+from tagland.control.deck_verdicts import DeckVerdicts
 from tagland.control.deck_yaw import DeckYaw
 from tagland.control.disturbance import DisturbanceObserver
 from tagland.control.laws import LawStatus, Steer, Verdicts
@@ -76,8 +77,7 @@ class DeckLaw:
         self.yaw = DeckYaw(cfg.deck)
         self.touchdown_tilt = TouchdownTilt(cfg.airframe)
         self.intercept = DeckIntercept(cfg, self.touchdown_tilt)
-        # the camera's height above the deck when the skids meet it, level
-        self._contact_h = -cfg.airframe.skid_bottom_z_m - cfg.estimator.camera_offset_frd_m[2]
+        self.verdict = DeckVerdicts(cfg)
         self.reset()
 
     def reset(self) -> None:
@@ -88,12 +88,11 @@ class DeckLaw:
         self.chase.reset()
         self.yaw.reset()
         self.intercept.reset()
+        self.verdict.reset()
         self._t = 0.0
         self._g: dict | None = None  # the geometry of this step (see _geometry)
         self._pw: float | None = None
         self._tag: int | None = None
-        self._low_since: float | None = None  # below the final height, not committed
-        self._steep_since: float | None = None  # the deck asks for more than the touchdown tilt
         self._home = None
         self._size = (640, 480)
         self._focal: float | None = None
@@ -101,7 +100,6 @@ class DeckLaw:
         self._int_t: float | None = None
         self._chasing = False  # searching along the deck's prediction
         self._commit: tuple[float, float] | None = None  # (t, downward speed) at the commit
-        self._climb_to = self.config.deck.reapproach_height_m  # the height the go-around asked for climbs to
 
     # ---- inputs ----------------------------------------------------------------------------
 
@@ -164,56 +162,10 @@ class DeckLaw:
         g = self._g
         if g is None:
             return Verdicts(None)
-        d, desc = self.config.deck, self.config.descent
-        age = g["age"] if math.isfinite(g["age"]) else None
-        steep = g["need"] > g["limit"] and self.intercept.plan is None  # not while a landable leg is waited for
-        self._steep_since = (self._steep_since if self._steep_since is not None else t) if steep else None
-        low = g["h"] < desc.final_height_m
-        self._low_since = (self._low_since if self._low_since is not None else t) if (
-            low and state is State.TRACK) else None
-        out = dict(target_age_s=age)
-        if state is State.TRACK:
-            if self._steep_since is not None and t - self._steep_since >= d.decline_after_s:
-                out["decline"] = (f"keeping pace with the deck needs {g['need']:.0f} deg of tilt, the airframe "
-                                  f"touches down with {g['limit']:.0f} deg")
-            elif (ga := self._go_around_reason(g, t)) is not None:
-                out["go_around"], self._climb_to = ga
-            elif g["h"] < desc.final_height_m + d.commit_above_m and (why := self._commit_reason(g, veh)) is not None:
-                out["final_trigger"] = why
-        elif state is State.FINAL and g["h"] > d.go_around_final_min_m and (ga := self._go_around_reason(g, t)):
-            out["go_around"], self._climb_to = ga
-        elif state is State.FINAL and g["h"] > d.contact_check_min_m and (why := self._final_off_reason(g)):
-            out["go_around"], self._climb_to = why, d.balk_height_m  # the deck is still under the vehicle: a balk
-        elif state is State.GO_AROUND and g["h"] >= self._climb_to - 0.3 and g["dist"] < g["r_ok"]:
-            out["resume"] = f"at {g['h']:.1f} m, {g['dist']:.2f} m from the deck centre"
-        return Verdicts(**out)
-
-    def _go_around_reason(self, g: dict, t: float) -> tuple[str, float] | None:
-        """(why, the height to climb to): the deck outran the vehicle or grew uncertain, or no commit came in time."""
-        d = self.config.deck
-        if g["h"] >= d.go_around_below_m or g["age"] > d.coast_s:
-            return None
-        rel = math.hypot(*g["v_rel"])
-        if g["dist"] > d.go_around_offset_factor * g["r_ok"]:
-            return f"the deck is {g['dist']:.2f} m away at {g['h']:.1f} m", d.reapproach_height_m
-        if rel > d.go_around_rel_speed_m_s:
-            return f"the deck moves {rel:.1f} m/s relative to the vehicle", d.reapproach_height_m
-        if g["sigma"] > d.go_around_sigma_m:
-            return f"the deck's position is uncertain ({g['sigma']:.2f} m)", d.reapproach_height_m
-        if self._low_since is not None and t - self._low_since >= d.commit_wait_s:
-            return f"no safe touchdown predicted for {d.commit_wait_s:g} s", d.balk_height_m  # the deck is right there
-        return None
+        return self.verdict.judge(g, t, state, veh, self._commit_reason, self.intercept.plan is not None)
 
     def _commit_reason(self, g: dict, veh) -> str | None:
         return commit_reason(g, veh, self.config.deck, g["limit"], self._gust(), math.hypot(*self.drag.b[:2]))
-
-    def _final_off_reason(self, g: dict) -> str | None:
-        d = self.config.deck
-        if g.get("tip", 0.0) > d.tip_share_max:
-            return f"the skids would meet the deck with {g['tip']:.1f} x the energy that tips the vehicle over a skid"
-        if g["h"] > d.go_around_final_min_m:
-            return final_off_reason(g, d)
-        return contact_reason(g, d, self._contact_h)  # below, only how the skids would meet the deck
 
     def entered(self, state, before, veh, t: float) -> None:
         if state is State.FINAL:
@@ -344,7 +296,7 @@ class DeckLaw:
         lim = min(self.config.grid.max_tilt_deg, g["need"] + self.config.deck.go_around_extra_tilt_deg)
         yaw = self._yaw(g)
         pitch, roll = self._pursue(g, veh, lim, yaw)
-        climb = g["h"] < self._climb_to
+        climb = g["h"] < self.verdict.climb_to
         return Steer(pitch, roll, -self.config.thrust.climb_rate_m_s if climb else 0.0, yaw)
 
     def lost(self, t: float, veh) -> Steer | None:

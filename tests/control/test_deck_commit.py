@@ -76,8 +76,8 @@ def test_no_commit_far_along_the_deck_nor_on_a_stale_or_steep_deck():
 
 def test_final_goes_around_when_the_touchdown_drifts_off():
     law = _law()
-    assert law._final_off_reason(_g()) is None
-    assert law._final_off_reason(_g(e=(0.0, law.config.deck.final_abort_offset_m + 0.1))) is not None
+    assert law.verdict.final_off_reason(_g()) is None
+    assert law.verdict.final_off_reason(_g(e=(0.0, law.config.deck.final_abort_offset_m + 0.1))) is not None
 
 
 def test_a_hint_alone_starts_the_track_where_the_rover_says_and_searching_flies_there():
@@ -120,5 +120,5 @@ def test_no_commit_while_a_gust_blows_beyond_the_steady_wind():
 def test_final_goes_around_when_the_deck_slides_under_the_vehicle():
     law = _law()
     fast = law.config.deck.final_abort_rel_speed_m_s + 0.1
-    assert law._final_off_reason(_g(v_rel=(0.0, fast))) is not None
-    assert law._final_off_reason(_g(v_rel=(0.0, fast - 0.2))) is None
+    assert law.verdict.final_off_reason(_g(v_rel=(0.0, fast))) is not None
+    assert law.verdict.final_off_reason(_g(v_rel=(0.0, fast - 0.2))) is None

@@ -27,11 +27,11 @@ def test_a_slide_away_from_the_centre_line_balks_below_the_old_floor_one_towards
     # wind tuning index 23 (e01d9ca) near 0.35 m: 0.15 m across the deck (east: across a deck heading north) and the
     # deck pulling away across it; the skids meet it inside the bound but slide on past it
     law._g = _moving_geometry(h, e=(0.05, -0.15), v_rel=(0.1, -0.15))
-    x, v = contact_across(law._g, d, law._contact_h)
+    x, v = contact_across(law._g, d, law.verdict.contact_h)
     assert abs(x) < d.contact_across_max_m < abs(x + v * d.contact_slide_s)
     why = law.verdicts(1.0, State.FINAL, veh).go_around
     assert why is not None and "away from" in why
-    assert law._climb_to == d.balk_height_m  # the deck is right there: a balk, not a full go-around
+    assert law.verdict.climb_to == d.balk_height_m  # the deck is right there: a balk, not a full go-around
     # the same slide towards the centre line comes to rest on it
     law._g = _moving_geometry(h, e=(0.05, -0.15), v_rel=(0.1, 0.15))
     assert law.verdicts(1.1, State.FINAL, veh).go_around is None

@@ -146,7 +146,7 @@ def test_the_pilot_waits_on_the_path_instead_of_chasing_the_deck_upwind():
     a = np.array(keep_pace_accel(K, (0.0, 0.0), push, (0.0, 0.0)))
     lean = np.array([-math.tan(math.radians(steer.pitch_deg)), math.tan(math.radians(steer.roll_deg))]) * 9.81
     assert float(np.dot(lean - a, to)) > 0.0
-    law._steep_since = -100.0  # asking for more than the touchdown tilt for long: no decline while it waits
+    law.verdict.steep_since = -100.0  # asking for more than the touchdown tilt for long: no decline while it waits
     assert law.verdicts(20.0, State.TRACK, veh).decline is None
 
 

@@ -60,7 +60,7 @@ def test_the_final_approach_balks_before_a_contact_that_tips_and_never_commits_t
     assert law._g["tip"] > d.tip_share_max
     why = law.verdicts(1.0, State.FINAL, veh).go_around
     assert why is not None and "tips the vehicle" in why
-    assert law._climb_to == d.balk_height_m
+    assert law.verdict.climb_to == d.balk_height_m
     veh = _tipping(law, d.contact_check_min_m - 0.05)  # below the floor: too late to stop, touch down
     assert law.verdicts(1.1, State.FINAL, veh).go_around is None
     # a commit that passes every other test waits while a contact would tip it
