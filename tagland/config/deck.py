@@ -10,6 +10,7 @@ from typing import Literal
 from pydantic import Field
 
 from tagland.config.base import StrictModel
+from tagland.config.vision import BoardConfig
 
 
 class EstimatorConfig(StrictModel):
@@ -251,6 +252,17 @@ class DeckLawConfig(StrictModel):
     intercept_final_s: float = Field(1.5, ge=0.0, le=60.0, description="... the landing taken as the descent to "
                                      "the final height at fast_rate_m_s, a commit within commit_wait_s there, and "
                                      "this final approach, s (1-1.5 s from the commit to contact on tuning trials).")
+    board: BoardConfig = Field(default_factory=BoardConfig, description="The board whose other tags confirm that "
+                               "a track of its largest tag is the board, not a copy of that tag on the ground "
+                               "(tagland.control.deck_confirm).")
+    confirm_min_px: float = Field(16.0, gt=0.0, le=1000.0, description="... another tag projected at least this "
+                                  "wide, px, and wholly in the image must be seen: from 16 px the small tag was "
+                                  "detected in every frame of four tuning flights with 1.5-2 px of blur (12-16 px: "
+                                  "67-100 %); with the default board 1.9 m above the deck, before the commit height.")
+    confirm_misses: int = Field(5, ge=1, le=1000, description="... the largest tag seen alone where another had to "
+                                "be, this many frames in a row (0.5 s at the camera's 10 Hz): the track is a decoy; "
+                                "its place is dropped for the flight and the search resumes. A commit also needs "
+                                "the track to have shown another tag once, wherever one had to be seen.")
     search_pattern: bool = Field(True, description="Without a target: fly an expanding square (else HOLD).")
     search_radius_m: float = Field(40.0, gt=0.0, le=1000.0, description="The pattern stays within this of its start.")
     search_speed_m_s: float = Field(4.0, gt=0.0, le=20.0, description="Search ground speed, m/s.")

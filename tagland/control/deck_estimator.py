@@ -118,6 +118,7 @@ class DeckEstimator:
         self._q = np.diag([c.q_position, c.q_position, c.q_position, c.q_speed, c.q_heading, c.q_turn, c.q_accel,
                            c.q_heave])
         self.vetting = HintVetting(cfg.reinit_after_s)
+        self.starts = 0  # tracks started so far (a new one may follow another object)
         self.reset()
 
     def reset(self) -> None:
@@ -204,8 +205,17 @@ class DeckEstimator:
         self.vetting.restarted()
         self._start(m)
 
+    def disown(self) -> None:
+        """The track is not the deck (a decoy): end it and drop frames at its place for the rest of the flight."""
+        if self._log:
+            x = self._log[-1][1]
+            self.vetting.decoys.append((float(x[N]), float(x[E])))
+        self._clear_track()
+        self.vetting.restarted()
+
     def _start(self, m: DeckMeasurement) -> None:
         c = self.cfg
+        self.starts += 1
         x = np.zeros(_DIM)
         P = np.diag([c.init_position_var] * 3 + [c.init_speed_sigma_m_s ** 2, math.pi ** 2, c.init_turn_sigma_rad_s ** 2,
                                                  c.init_accel_sigma_m_s2 ** 2, 0.25])
@@ -219,7 +229,7 @@ class DeckEstimator:
         x, P = _clamped(x, P, c)
         self._log = [(m.t, x, P, None)]
         if not self._fuse_after(0, m, gate=False):
-            self.reset()
+            self._clear_track()  # the track only: the decoys found stay known
 
     def _fuse_after(self, i: int, m: DeckMeasurement, gate: bool = True) -> bool:
         t0, x, P, _ = self._log[i]

@@ -50,6 +50,7 @@ from tagland.config.pilot import PilotConfig
 from tagland.control.airframe import TouchdownTilt
 from tagland.control.deck_chase import DeckChase
 from tagland.control.deck_commit import commit_reason
+from tagland.control.deck_confirm import BoardConfirm
 from tagland.control.deck_contact import contact_tip_share
 from tagland.control.deck_descent import descent_accel
 from tagland.control.deck_intercept import DeckIntercept, keep_pace_accel
@@ -78,6 +79,7 @@ class DeckLaw:
         self.touchdown_tilt = TouchdownTilt(cfg.airframe)
         self.intercept = DeckIntercept(cfg, self.touchdown_tilt)
         self.verdict = DeckVerdicts(cfg)
+        self.confirm = BoardConfirm(cfg.deck.board, cfg.deck.confirm_min_px, cfg.deck.confirm_misses)
         self.reset()
 
     def reset(self) -> None:
@@ -89,6 +91,8 @@ class DeckLaw:
         self.yaw.reset()
         self.intercept.reset()
         self.verdict.reset()
+        self.confirm.new_track()
+        self._track_no = 0  # the estimator's track the confirmation counts for
         self._t = 0.0
         self._g: dict | None = None  # the geometry of this step (see _geometry)
         self._pw: float | None = None
@@ -124,11 +128,22 @@ class DeckLaw:
             if self.tracker.observe_frame(obs, float(obs.capture_time)):
                 best = max(dets, key=lambda d: float(d.pixel_width))
                 self._pw, self._tag = float(best.pixel_width), best.tag_id
+                self._confirm(dets)
         self._g = self._geometry(t)
         if self._g is not None:
             self._g["tip"] = contact_tip_share(self._g, veh, self.config.deck, self.config.airframe)
             self.chase.note(self._g["est"], self._g["age"] <= self.config.deck.fresh_s, t)
             self.intercept.update(self._g, t, self.drag, self._push(), self._focal, self._size)
+
+    def _confirm(self, dets) -> None:
+        """Count the frame for the track's board confirmation; a lone largest tag is dropped as a decoy."""
+        if self.tracker.filter.starts != self._track_no:
+            self._track_no = self.tracker.filter.starts
+            self.confirm.new_track()
+        self.confirm.frame(dets, self._size)
+        if self.confirm.decoy:
+            self.tracker.filter.disown()
+            self.confirm.new_track()
 
     def contact_height(self) -> tuple[float, float] | None:
         g = self._g
@@ -165,6 +180,8 @@ class DeckLaw:
         return self.verdict.judge(g, t, state, veh, self._commit_reason, self.intercept.plan is not None)
 
     def _commit_reason(self, g: dict, veh) -> str | None:
+        if not self.confirm.commit_ok():
+            return None  # the board's other tags had to be seen on this track and never were
         return commit_reason(g, veh, self.config.deck, g["limit"], self._gust(), math.hypot(*self.drag.b[:2]))
 
     def entered(self, state, before, veh, t: float) -> None:

@@ -41,22 +41,31 @@ def _state(world: World, t: float) -> VehicleState:
                         armed=s.armed, landed=s.landed, mode=s.mode, position_ned=tuple(world.p), time_s=t)
 
 
-def fly(pilot: Pilot, world: World, latency: float = 0.0, duration: float = 60.0, dt: float = 0.02):
-    """Frames at 10 Hz, each arriving `latency` after capture and stamped on arrival."""
+def _no_corners(world: World, t: float) -> tuple[Detection, ...]:
+    return (Detection(0, np.zeros((4, 2)), (W / 2, H / 2), 50.0, tag_size_m=0.5),)
+
+
+def fly(pilot: Pilot, world: World, latency: float = 0.0, duration: float = 60.0, dt: float = 0.02,
+        detections=_no_corners, seen=None):
+    """Frames at 10 Hz, each arriving `latency` after capture and stamped on arrival; `detections(world, t)` the
+    frame's tags when the board is in view (default: the large tag without its corners), `seen(t, height)` called
+    each step."""
     t = 0.0
     history: deque = deque(maxlen=40)
     pending: deque = deque()
-    frame = (None, None)
+    frame = (None, None, ())
     while t < duration and world.touch is None:
         history.append(_state(world, t))
         if round(t / dt) % 5 == 0:
-            pending.append((t + latency, _board_pose(world, t)))
+            bp = _board_pose(world, t)
+            pending.append((t + latency, bp, () if bp is None else detections(world, t)))
         while pending and pending[0][0] <= t + 1e-9:
             frame = pending.popleft()
-        dets = () if frame[1] is None else (Detection(0, np.zeros((4, 2)), (W / 2, H / 2), 50.0, tag_size_m=0.5),)
-        obs = Observation(vehicle=history[-1], detections=dets, capture_time=frame[0], image_size=(W, H), focal_px=F,
-                          board_pose=frame[1], vehicle_history=tuple(history))
+        obs = Observation(vehicle=history[-1], detections=frame[2], capture_time=frame[0], image_size=(W, H),
+                          focal_px=F, board_pose=frame[1], vehicle_history=tuple(history))
         world.step(pilot.step(obs, t), t, dt)
+        if seen is not None:
+            seen(t, -world.p[2] - DECK_UP)
         t += dt
     return world.touch
 
