@@ -15,6 +15,7 @@ from typing import Iterator, Optional
 
 import typer
 
+from tagland.config.vision import DECODE_SHARPENING
 from tagland.errors import UserError
 from tagland.output_dir import write_file_atomic
 from tagland.quiet import quiet_stderr
@@ -37,6 +38,8 @@ def detect(
     board_file: Optional[Path] = typer.Option(None, "--board", help="Board file (TOML/JSON): report only its ids."),
     decimate: float = typer.Option(2.0, "--decimate", min=1.0, max=8.0, help="AprilTag quad_decimate."),
     refine_edges: bool = typer.Option(True, "--refine-edges/--no-refine-edges", help="AprilTag refine_edges."),
+    decode_sharpening: float = typer.Option(DECODE_SHARPENING, "--decode-sharpening", min=0.0, max=10.0,
+                                            help="AprilTag decode_sharpening (its own default: 0.25)."),
     max_frames: Optional[int] = typer.Option(None, "--max-frames", min=1, help="Stop a video/camera after N frames."),
 ) -> None:
     """Detect tag36h11 tags; print them per frame (--json for machine-readable lines)."""
@@ -57,7 +60,7 @@ def detect(
             raise UserError(f"{annotate}: cannot create directory ({exc.strerror})") from None
         if not os.access(annotate, os.W_OK):
             raise UserError(f"{annotate}: directory is not writable")
-    detector = TagDetector(board, decimate=decimate, refine_edges=refine_edges)
+    detector = TagDetector(board, decimate=decimate, refine_edges=refine_edges, decode_sharpening=decode_sharpening)
     bad = 0
     for src in inputs:
         try:

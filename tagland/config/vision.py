@@ -69,11 +69,18 @@ class BoardConfig(StrictModel):
         return self
 
 
+# AprilTag's decode_sharpening (its default 0.25). 1.0 reads the 0.5 m tag's bits through a 2 px blur from 9 m
+# above the deck (the board anywhere in 80 % of the footprint: 20/20 frames, against 1/20 at 0.25; 14 -> 20/20 at
+# 8 m; unchanged at 6 m and through 0-1 px, where both read all; neither through 3 px from 8 m), with no false
+# decode in those frames nor in the reference photos (25/25 of their tags found, 24/25 at 0.25). docs/RESULTS.md.
+DECODE_SHARPENING = 1.0
+
+
 class DetectorConfig(StrictModel):
     decimate: float = Field(
         2.0, ge=1.0, le=8.0, description="AprilTag quad_decimate for full-frame search (1 = full resolution)."
     )
     refine_edges: bool = Field(True, description="AprilTag refine_edges.")
     nthreads: int = Field(1, ge=1, le=64, description="Detector threads.")
-    decode_sharpening: float = Field(0.25, ge=0.0, le=10.0, description="AprilTag decode_sharpening.")
+    decode_sharpening: float = Field(DECODE_SHARPENING, ge=0.0, le=10.0, description="AprilTag decode_sharpening.")
     max_hamming: int = Field(2, ge=0, le=3, description="Reject detections with more corrected bits than this.")

@@ -13,6 +13,7 @@ import threading
 
 import numpy as np
 
+from tagland.config.vision import DECODE_SHARPENING
 from tagland.types import Detection
 from tagland.vision.board import Board
 
@@ -51,7 +52,7 @@ class TagDetector:
     """Full-frame detector. With a board, only the board's ids are reported (with their size)."""
 
     def __init__(self, board: Board | None = None, decimate: float = 2.0, refine_edges: bool = True,
-                 nthreads: int = 1, decode_sharpening: float = 0.25, max_hamming: int = 2) -> None:
+                 nthreads: int = 1, decode_sharpening: float = DECODE_SHARPENING, max_hamming: int = 2) -> None:
         self.board = board
         self.family = board.family if board is not None else "tag36h11"
         self.decimate = float(decimate)

@@ -34,7 +34,8 @@ def _run(capsys, args):
 def test_reference_photos_match_the_reference_library(capsys):
     photos = sorted(PHOTOS.glob("*.jpg"))
     assert len(photos) == 3
-    code, out, err = _run(capsys, ["detect", "--json", "--decimate", "1", "--no-refine-edges", *map(str, photos)])
+    code, out, err = _run(capsys, ["detect", "--json", "--decimate", "1", "--no-refine-edges", "--decode-sharpening",
+                                  "0.25", *map(str, photos)])  # the reference test's settings
     assert code == 0 and err == ""
     frames = {Path(o["source"]).name: o for o in map(json.loads, out.splitlines())}
     total = matched = extra = 0

@@ -107,8 +107,9 @@ def test_property_every_detection_sits_on_its_projected_corners(renderer, camera
     for d in dets:
         expected = _project_board_corner(camera, cam, R, deck, d.tag_id, board)
         # refine_edges (the detector's default) moves a large tag's corners by up to ~0.5 px on rendered
-        # edges (0.05 px without it); a tag of < 15 px is found to within a pixel
-        tol = 0.75 if d.pixel_width >= 15 else 1.0
+        # edges (0.05 px without it); a tag of < 15 px is found to within a pixel, and one of < 10 px, whose bits
+        # decode_sharpening 1.0 reads at 2 corrected bits, to within 1.25 (1.14 px seen; 0.25 did not read it)
+        tol = 0.75 if d.pixel_width >= 15 else 1.0 if d.pixel_width >= 10 else 1.25
         assert np.max(np.abs(d.corners - expected)) < tol
     big = _project_board_corner(camera, cam, R, deck, 0, board)
     if np.all((big > 2) & (big < [637, 477])):
