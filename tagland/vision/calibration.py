@@ -49,6 +49,31 @@ def _integer(fs, name: str, where: str) -> int:
     return int(node.real())
 
 
+def _well_formed(text: str) -> bool:
+    """Whether `text` is well-formed JSON or YAML, read by parsers that end on any input.
+
+    OpenCV's own YAML parser never returns on some malformed text (an indented key, then a `""---` line, then a
+    key: hypothesis found it, and cv2 4.x spun until killed), so nothing reaches it that a spec-following parser
+    cannot read. Only the structure is read (`yaml.compose_all`: OpenCV's `!!opencv-matrix` tags need no
+    constructor); OpenCV's `%YAML:1.0` header is not a YAML directive, so it is skipped."""
+    import json
+
+    import yaml
+
+    body = text.lstrip()
+    try:
+        if body.startswith("{"):
+            json.loads(body)
+        else:
+            if body.startswith("%YAML"):
+                body = body.split("\n", 1)[1] if "\n" in body else ""
+            for _ in yaml.compose_all(body, Loader=yaml.SafeLoader):
+                pass
+    except (ValueError, yaml.YAMLError, RecursionError):
+        return False
+    return True
+
+
 def load_calibration(path: str | Path) -> CameraModel:
     """Read an OpenCV FileStorage (YAML/JSON) or ROS camera_info YAML calibration file."""
     import cv2
@@ -60,6 +85,8 @@ def load_calibration(path: str | Path) -> CameraModel:
     text = read_user_text(p, "calibration file")  # bounded, never a FIFO or a device
     if p.suffix.lower() == ".json" and not text.lstrip().startswith("{"):
         text = "{}"  # in memory OpenCV tells the format by content; a .json file must be JSON
+    if not _well_formed(text):
+        raise UserError(f"{where}: not an OpenCV YAML/JSON or ROS camera_info file")
     try:
         with quiet_stderr():  # OpenCV's parser prints its own complaints on stderr
             fs = cv2.FileStorage(text, cv2.FILE_STORAGE_READ | cv2.FILE_STORAGE_MEMORY)

@@ -109,3 +109,28 @@ def test_scaled_camera_keeps_the_field_of_view():
     assert c.fx == pytest.approx(2 * default_camera().fx) and (c.cx, c.cy) == (639.5, 479.5)
     assert c.hfov_rad == pytest.approx(2.0)
 
+
+
+def test_a_calibration_that_spins_opencvs_yaml_parser_is_refused_in_finite_time(tmp_path):
+    """cv2.FileStorage never returned on this text (hypothesis drew it); the loader must refuse it in one line.
+    Run in a child process with a time limit, so that a regression fails instead of hanging the suite."""
+    import subprocess
+    import sys
+
+    p = tmp_path / "spin.yaml"
+    p.write_bytes(b'  cols: 3\n""---\ndistortion_coefficients: !!opencv-matrix\n')
+    code = ("import sys\nfrom tagland.errors import UserError\nfrom tagland.vision.calibration import load_calibration\n"
+            f"try:\n    load_calibration({str(p)!r})\nexcept UserError as e:\n    print(e)\n")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0 and r.stdout.strip() == f"{p}: not an OpenCV YAML/JSON or ROS camera_info file", r
+
+
+def test_opencvs_own_yaml_headers_and_matrix_tags_still_load(tmp_path):
+    """OpenCV 4 writes `%YAML 1.2`, OpenCV 3's calibration tools `%YAML:1.0` (not a YAML directive)."""
+    p = tmp_path / "calib.yaml"
+    _write_opencv(p, np.array([[500.0, 0, 320], [0, 510.0, 240], [0, 0, 1]]), np.zeros((5, 1)))
+    text = p.read_text()
+    assert text.startswith("%YAML 1.2") and "!!opencv-matrix" in text
+    assert load_calibration(p).fx == 500.0
+    p.write_text(text.replace("%YAML 1.2", "%YAML:1.0", 1))
+    assert load_calibration(p).fx == 500.0
