@@ -56,10 +56,14 @@ def _pilot_for(cfg: FlyConfig, touchdown_thrust: float | None):
     from tagland.config.pilot import pilot_config
     from tagland.control.pilot import Pilot
 
-    over = None
+    over = {}
     if touchdown_thrust is not None:
-        over = {"thrust": {"min_thrust": touchdown_thrust}}
-    return Pilot(pilot_config(cfg.controller, cfg.profile, over, source="fly"))
+        over["thrust"] = {"min_thrust": touchdown_thrust}
+    if cfg.board:  # the board the camera looks for is the one whose other tags confirm a track of it (deck.board)
+        from tagland.config import load_config_file
+
+        over["deck"] = {"board": load_config_file(cfg.board)}
+    return Pilot(pilot_config(cfg.controller, cfg.profile, over or None, source="fly"))
 
 
 def fly(cfg: FlyConfig, pilot_factory: Callable | None = None, say: Callable[[str], None] | None = None) -> dict:
