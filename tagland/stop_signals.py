@@ -15,6 +15,7 @@ from __future__ import annotations
 import contextlib
 import enum
 import signal
+import sys
 import threading
 import time
 
@@ -31,6 +32,28 @@ class Phase(enum.Enum):
 _phase = Phase.BETWEEN
 _held: set[int] = set()  # stops not yet acted on
 _lock = threading.Lock()  # a re-delivery never races restore()
+_raised: int | None = None  # a stop raised as KeyboardInterrupt, until the command's try is left
+
+
+def _quiet_unraisable(hook):
+    def quiet(u) -> None:
+        if isinstance(u.exc_value, KeyboardInterrupt) and _raised is not None:
+            return  # our stop, dropped where it was raised (a ctypes callback): check() raises it again
+        hook(u)
+    return quiet
+
+
+sys.unraisablehook = _quiet_unraisable(sys.unraisablehook)
+
+
+def check() -> None:
+    """Raise again a stop whose KeyboardInterrupt was dropped. A handler that runs inside a ctypes callback (numba's
+    compiler calls llvmlite's object cache through one, for seconds in a clean checkout) has its exception printed
+    as "Exception ignored" and dropped, and the command ran on to the end. Long loops call this at safe points."""
+    global _raised
+    if _raised is not None and _phase is Phase.ARMED:
+        _raised = None
+        raise KeyboardInterrupt
 
 
 def _in_import(frame) -> bool:
@@ -71,6 +94,8 @@ def stop(signum: int, frame) -> None:
     if signum != signal.SIGINT and callable(sigint) and sigint not in (stop, signal.default_int_handler):
         sigint(signal.SIGINT, frame)  # asyncio's handler (see asyncio_sigint): it cancels the flight
         return
+    global _raised
+    _raised = signum
     raise KeyboardInterrupt
 
 
@@ -102,8 +127,8 @@ def restore(previous: dict) -> int | None:
 @contextlib.contextmanager
 def armed():
     """The command's own try: a stop inside it raises KeyboardInterrupt."""
-    global _phase
-    before, _phase = _phase, Phase.ARMED
+    global _phase, _raised
+    before, _phase, _raised = _phase, Phase.ARMED, None
     try:
         with _lock:
             came_before = bool(_held)
@@ -112,7 +137,7 @@ def armed():
             raise KeyboardInterrupt
         yield
     finally:
-        _phase = before
+        _phase, _raised = before, None
 
 
 @contextlib.contextmanager

@@ -85,3 +85,19 @@ def test_the_cli_stopped_mid_import_exits_quietly(tmp_path, sig):
     assert r.returncode in (130, 128 + sig), (r.returncode, r.stderr[-800:])
     assert "Traceback" not in r.stderr and len(r.stderr.strip().splitlines()) <= 1, r.stderr[-800:]
     assert not (tmp_path / "run").exists() and not [p for p in tmp_path.iterdir() if p.name.startswith(".run")]
+
+
+def test_a_stop_dropped_inside_a_ctypes_callback_is_raised_again_quietly(capsys):
+    """numba's compiler calls llvmlite's object cache through a ctypes callback; a stop handled there raised a
+    KeyboardInterrupt that ctypes printed as "Exception ignored" (a traceback) and dropped, and `tagland sim` ran on
+    to exit 0 (the final CI of stop 25, a clean checkout compiling for seconds). check() raises it again."""
+    import ctypes
+
+    callback = ctypes.CFUNCTYPE(None)(lambda: stop_signals.stop(signal.SIGTERM, None))
+    with pytest.raises(KeyboardInterrupt):
+        with stop_signals.armed():
+            callback()  # the KeyboardInterrupt inside is dropped by ctypes
+            stop_signals.check()
+    assert "Traceback" not in capsys.readouterr().err
+    with stop_signals.armed():
+        stop_signals.check()  # nothing pending: a new try starts clean

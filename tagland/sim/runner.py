@@ -38,7 +38,7 @@ from typing import Callable
 
 import numpy as np
 
-from tagland import __version__
+from tagland import __version__, stop_signals
 from tagland.flight.core import FlightCore
 from tagland.flight.flight_log import FlightLog
 from tagland.flight.touchdown_guard import GuardLimits, TouchdownGuard
@@ -257,6 +257,7 @@ def _run(sc, pcfg, world, pilot, detect, frames, telem, log, apply_setpoint, bui
         if n % history_every == 0:
             core.remember(fc.state())
         if n % pilot_every == 0:
+            stop_signals.check()  # a stop the numba compiler's callback dropped
             fresh.clear()
             if effects.pilot_runs:
                 core.step(t, fc.state(), observe, apply)
