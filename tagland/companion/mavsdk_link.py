@@ -16,6 +16,8 @@
 - offboard entry: MAVSDK clears its setpoint on every heartbeat while the vehicle is not in
   OFFBOARD, so `offboard.start()` may answer NO_SETPOINT_SET: the setpoint is sent again and the
   start retried, up to `OFFBOARD_START_TRIES` times.
+- arm, takeoff and land are sent again after a TIMEOUT or BUSY, up to `ACTION_TRIES` times,
+  unless the telemetry already shows them done (only the ACK was lost).
 
 One `Offboard` plugin object serves both paths: MAVSDK re-sends the last setpoint of each
 plugin instance at 20 Hz, so a second instance would keep re-sending a stale attitude.
@@ -53,6 +55,8 @@ from tagland.companion.mavsdk_common import (  # noqa: F401 (re-exported: fly an
 
 
 OFFBOARD_START_TRIES = 5
+ACTION_TRIES = 3  # arm / takeoff / land, each sent again after a TIMEOUT or BUSY (`_command`)
+ACTION_RETRY_WAIT_S = 0.5
 
 
 class MavsdkLink:
@@ -192,25 +196,47 @@ class MavsdkLink:
             if isinstance(sp, AttitudeSetpoint):
                 await self._attitude(sp, vs, start_offboard=command is AttitudeSetpoint)
             elif command is TakeoffSetpoint:
-                await self.action.set_takeoff_altitude(float(sp.altitude_m))
+                await self._command(lambda: self.action.set_takeoff_altitude(float(sp.altitude_m)), "takeoff altitude")
                 if not vs.armed:
                     doing = "arming"
-                    await self.action.arm()
+                    await self._command(self.action.arm, doing, done=lambda v: v.armed)
                 doing = "takeoff"
-                await self.action.takeoff()
+                await self._command(self.action.takeoff, doing, done=lambda v: v.mode is FlightMode.TAKEOFF)
                 self._mode_cmd(TakeoffSetpoint)
             elif command is HoldSetpoint:
                 await self._call(self._hold_blocking)
                 self._mode_cmd(HoldSetpoint)
             elif command is LandSetpoint:
-                await self.action.land()
+                await self._command(self.action.land, "land", done=lambda v: v.mode is FlightMode.LAND)
                 self._mode_cmd(LandSetpoint)
         except ActionError as exc:
             await asyncio.sleep(0.3)  # PX4 sends the reason right after the refusal
             why = self.feedback.last_failure(since=time.monotonic() - 5.0)
-            raise FlyError(f"PX4 refused {doing}: {exc.result.name}" + (f" ({why})" if why else "")) from None
+            verb = (f"PX4 did not answer {doing} ({ACTION_TRIES} times)" if exc.result.name == "TIMEOUT"
+                    else f"PX4 refused {doing}")
+            raise FlyError(f"{verb}: {exc.result.name}" + (f" ({why})" if why else "")) from None
         except OffboardError as exc:
             raise FlyError(f"offboard: {exc.result.name}") from None
+
+    async def _command(self, call, doing: str, done=lambda vs: False) -> None:
+        """One action, sent again when its answer is lost (TIMEOUT) or PX4 is BUSY: MAVSDK's own
+        resends span ~1.5 s, which a loaded link or companion can outlast. A command whose effect
+        the telemetry already shows (`done`) was carried out and only its ACK was lost."""
+        from mavsdk.plugins.action import ActionError, ActionResult
+
+        for attempt in range(1, ACTION_TRIES + 1):
+            try:
+                await call()
+                return
+            except ActionError as exc:
+                if exc.result not in (ActionResult.TIMEOUT, ActionResult.BUSY) or attempt == ACTION_TRIES:
+                    raise
+                await asyncio.sleep(ACTION_RETRY_WAIT_S)
+                if done(self.state()):
+                    self.events.append((time.monotonic(), f"{doing}: {exc.result.name}, but telemetry shows it done"))
+                    return
+                self.events.append((time.monotonic(), f"{doing}: {exc.result.name}, sent again ({attempt + 1} of "
+                                                      f"{ACTION_TRIES})"))
 
     def _mode_cmd(self, kind: type) -> None:
         self._last_mode_cmd = kind

@@ -26,7 +26,7 @@ pytestmark = pytest.mark.slow  # real time: each flight takes a few seconds
 
 def _cfg(port: int, camera: str, out, **kw) -> FlyConfig:
     return FlyConfig(connect=f"udpin://127.0.0.1:{port}", camera=camera, out=str(out), connect_timeout_s=5.0,
-                     max_duration_s=30.0, **kw)
+                     **{"max_duration_s": 30.0, **kw})
 
 
 def _when(pred, timeout: float) -> float | None:
@@ -175,3 +175,26 @@ def test_takeoff_denied_is_reported(tmp_path):
         with pytest.raises(FlyError, match="PX4 refused takeoff: COMMAND_DENIED"):
             fly(_cfg(port, cam.url, tmp_path / "fly"), pilot_factory=lambda cfg, hover: ScriptedPilot(),
                 say=lambda s: None)
+
+
+def test_a_takeoff_whose_answer_is_lost_is_sent_again(tmp_path):
+    """No COMMAND_ACK for the first 2 s (the fake raises, the server answers nothing): MAVSDK's
+    own resends end in TIMEOUT, fly sends the takeoff again and flies on into offboard."""
+    port = free_udp_port()
+    with ServedFake(port) as vehicle, SyntheticCamera() as cam:
+        takeoff, first = vehicle.ap.takeoff, []
+
+        def deaf_at_first(alt):
+            first.append(first[0] if first else time.monotonic())
+            if time.monotonic() - first[0] < 2.0:
+                raise RuntimeError("no answer")
+            return takeoff(alt)
+        vehicle.ap.takeoff = deaf_at_first
+        with pytest.raises(FlyError, match="no landing after"):
+            fly(_cfg(port, cam.url, tmp_path / "fly", max_duration_s=10.0),
+                pilot_factory=lambda cfg, hover: ScriptedPilot(), say=lambda s: None)
+        modes = {m for _, _, _, m in vehicle.history}
+    summary = json.loads((tmp_path / "fly" / "summary.json").read_text())
+    events = [e["event"] for e in summary["autopilot_events"]]
+    assert any(e.startswith("takeoff: TIMEOUT, sent again") for e in events), events
+    assert "offboard" in modes and summary["outcome"] == "timeout"
