@@ -104,6 +104,7 @@ class DeckLaw:
         self._int_t: float | None = None
         self._chasing = False  # searching along the deck's prediction
         self._commit: tuple[float, float] | None = None  # (t, downward speed) at the commit
+        self._stale_climb = False  # low over a deck no frame shows: climbing back to the balk height
 
     # ---- inputs ----------------------------------------------------------------------------
 
@@ -257,7 +258,8 @@ class DeckLaw:
     def _rate(self, g: dict) -> float:
         d, desc = self.config.deck, self.config.descent
         if g["age"] > d.fresh_s:
-            return 0.0  # the deck is only predicted: hold the height
+            return self._stale_rate(g)  # the deck is only predicted: hold the height (or climb, low)
+        self._stale_climb = False
         r = g["r_ok"]
         off = g["dist"] + d.gate_sigmas * g["sigma"]
         gate = min(max((2.0 * r - off) / r, 0.0), 1.0)
@@ -267,6 +269,18 @@ class DeckLaw:
         # slow down into the final height and wait there for a commit: stopping 1 m/s at once overshot 0.4 m,
         # to 0.6 m above the deck; sunk below it (a downdraught), climb back
         return min(rate, max(d.settle_per_s * (g["h"] - desc.final_height_m + d.settle_below_m), -d.settle_climb_m_s))
+
+    def _stale_rate(self, g: dict) -> float:
+        """The vertical rate on a stale estimate: hold the height, but once below the final height climb back to the
+        balk height at `settle_climb_m_s`: held at rate 0 at a 27-29 deg lean, the vehicle sank 0.53 -> 0.18 m in
+        2 s and the body met the deck (city tuning trial 13); higher up, the camera's footprint finds the board again."""
+        d = self.config.deck
+        if g["h"] < self.config.descent.final_height_m:
+            self._stale_climb = True
+        if self._stale_climb and g["h"] < d.balk_height_m:
+            return -d.settle_climb_m_s
+        self._stale_climb = False
+        return 0.0
 
     def track(self, t: float, veh) -> Steer:
         g = self._g
@@ -324,7 +338,7 @@ class DeckLaw:
             return wait
         yaw = g["pose"].yaw
         pitch, roll = self._pursue(g, veh, self.config.deck.search_max_tilt_deg, yaw, integrate=False)  # coast
-        return Steer(pitch, roll, 0.0, yaw)
+        return Steer(pitch, roll, self._stale_rate(g), yaw)
 
     def search(self, t: float, veh) -> Steer | None:
         pose = self.tracker.vehicle_now(t)
