@@ -1,6 +1,7 @@
-"""`tagland bench sim [--seconds S] [--json]`: where a simulated second's CPU goes, per stage.
+"""`tagland bench sim [--seconds S] [--controller NAME] [--json]`: where a simulated second's CPU goes, per stage.
 
-Flies the default scenario (`tagland sim`'s, seed 1) for up to S simulated seconds twice, without
+Flies the default scenario (`tagland sim`'s, seed 1; `--controller`: another pilot preset, as `tagland
+sim --controller`) for up to S simulated seconds twice, without
 and with the video, in this process on one OpenCV thread, and reports CPU ms per simulated second
 for each stage (exclusive: a stage's calls into another stage count there):
 
@@ -15,6 +16,9 @@ for each stage (exclusive: a stage's calls into another stage count there):
 - telemetry: the ground truth the telemetry rows and the outcome judge read, the rows, the judge;
 - flight_log: flight.mcap (its messages each telemetry row, the JPEG of each frame it keeps, the file);
 - setup: the MuJoCo model and world, the renderer (ground and board textures), the detectors;
+- jit: numba making its compiled kernels callable (sim/kernels.py), once a process: its first call loads
+  numba's own typing and lowering registries, then each kernel's machine code from the cache (or
+  compiles it when the cache is cold: a new checkout). It falls in the first flight only;
 - video: the Figure 4 overlay, the H.264 encoder (its own threads included: `helper_threads`);
 - files: telemetry.csv and the figures, written once at the end;
 - other: the rest (the runner's loop, the frame clock and camera poses, the world's effects, the
@@ -60,20 +64,34 @@ STAGES = {
     "tagland.flight.record:Telemetry.write_csv": "files",
     "tagland.flight.figures:write_figures": "files",
     "tagland.flight.summary:write_summary": "files",
+    "numba.core.dispatcher:Dispatcher.compile": "jit",  # a kernel's first call: from the cache, or compiled
 }
 ORDER = ("physics", "flight_controller", "render", "detect", "observe", "pilot", "telemetry", "flight_log", "setup",
-         "video", "files", "other")
+         "jit", "video", "files", "other")
 
 
-def measure(seconds: float, video: bool, seed: int = 1) -> dict:
-    """One flight under a StageClock: CPU ms per simulated second per stage, and the totals."""
+def scenario(seconds: float, seed: int = 1, controller: str | None = None):
+    """The default scenario at `seed`, up to `seconds`, flown by `controller` (None: the default pilot).
+    An unknown preset is a one-line UserError, before anything flies."""
+    from tagland.config.base import validate
+    from tagland.config.pilot import pilot_config
     from tagland.config.scenario import ScenarioConfig
+
+    data = {"seed": seed, "max_duration": seconds} | ({"controller": controller} if controller is not None else {})
+    sc = validate(ScenarioConfig, data, "bench sim")
+    pilot_config(sc.controller, sc.profile)
+    return sc
+
+
+def measure(seconds: float, video: bool, seed: int = 1, controller: str | None = None) -> dict:
+    """One flight under a StageClock: CPU ms per simulated second per stage, and the totals."""
     from tagland.sim.runner import simulate
     from tagland.sim.stage_clock import StageClock
 
+    sc = scenario(seconds, seed, controller)
     clock = StageClock()
     with tempfile.TemporaryDirectory(prefix="tagland-bench-sim-") as tmp, clock.patched(STAGES):
-        summary = simulate(ScenarioConfig(seed=seed, max_duration=seconds), Path(tmp) / "run", video=video)
+        summary = simulate(sc, Path(tmp) / "run", video=video)
     sim_s = max(summary["sim_time_s"], 1e-9)
     per = {stage: 0.0 for stage in ORDER}
     for stage, s in clock.seconds.items():
@@ -94,21 +112,26 @@ def sim(
     seconds: float = typer.Option(30.0, "--seconds", min=0.5, max=600.0,
                                   help="Simulated seconds to fly at most (the default run lands in ~28 s)."),
     seed: int = typer.Option(1, "--seed", min=0, help="Scenario seed."),
+    controller: str | None = typer.Option(None, "--controller", metavar="NAME",
+                                          help="Pilot preset: deck | tagland | paper | pursuit [default: deck]."),
     as_json: bool = typer.Option(False, "--json", help="Print the numbers as JSON."),
 ) -> None:
     """CPU ms per simulated second for each stage (physics, flight controller, render, detect,
-    observe, pilot, telemetry, flight log, setup, video, files, other), without and with the video."""
+    observe, pilot, telemetry, flight log, setup, jit, video, files, other), without and with the video."""
     import cv2
 
     from tagland import __version__
 
+    sc = scenario(seconds, seed, controller)  # a bad preset stops here, in one line
     cv2.setNumThreads(1)
-    runs = [measure(seconds, video=False, seed=seed), measure(seconds, video=True, seed=seed)]
-    out = {"tagland": __version__, "seed": seed, "seconds": seconds, "opencv_threads": 1, "runs": runs}
+    runs = [measure(seconds, video=False, seed=seed, controller=controller),
+            measure(seconds, video=True, seed=seed, controller=controller)]
+    out = {"tagland": __version__, "seed": seed, "seconds": seconds, "controller": sc.controller, "opencv_threads": 1,
+           "runs": runs}
     if as_json:
         typer.echo(json.dumps(out))
         return
-    typer.echo(f"tagland bench sim: default scenario, seed {seed}, up to {seconds:g} simulated s, "
+    typer.echo(f"tagland bench sim: default scenario, pilot {sc.controller}, seed {seed}, up to {seconds:g} simulated s, "
                "CPU ms per simulated second (1 OpenCV thread)")
     typer.echo(f"  {'stage':<18} {'--no-video':>11} {'video':>11}")
     for stage in ORDER:

@@ -41,17 +41,24 @@ def test_nested_calls_count_for_their_own_stage_only():
 
 @pytest.mark.slow  # two short flights with start-up and figures: ~10 s
 def test_bench_sim_reports_every_stage_for_both_runs(capsys):
-    assert main(["bench", "sim", "--seconds", "1", "--json"]) == 0
+    assert main(["bench", "sim", "--seconds", "1", "--controller", "tagland", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
+    assert out["controller"] == "tagland"
     no_video, video = out["runs"]
     assert (no_video["video"], video["video"]) == (False, True)
     for run in out["runs"]:
         assert run["unmatched"] == []  # every stage's functions still exist under these names
         assert set(run["stages_ms_per_sim_s"]) == {"physics", "flight_controller", "render", "detect", "observe",
-                                                  "pilot", "telemetry", "flight_log", "setup", "video", "files",
-                                                  "other"}
+                                                  "pilot", "telemetry", "flight_log", "setup", "jit", "video",
+                                                  "files", "other"}
         assert run["stages_ms_per_sim_s"]["flight_log"] > 0 and run["stages_ms_per_sim_s"]["setup"] > 0
         assert run["sim_time_s"] == 1.0 and run["stages_ms_per_sim_s"]["physics"] > 0
         assert sum(run["stages_ms_per_sim_s"].values()) <= run["cpu_ms_per_sim_s"] + 0.1
     assert no_video["stages_ms_per_sim_s"]["video"] == 0 and video["stages_ms_per_sim_s"]["video"] > 0
     assert video["calls"]["render"] > no_video["calls"]["render"]  # every video frame is rendered
+
+
+def test_bench_sim_refuses_an_unknown_pilot_in_one_line(capsys):
+    assert main(["bench", "sim", "--controller", "nope", "--json"]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == "" and captured.err.count("\n") == 1 and "unknown pilot preset 'nope'" in captured.err
