@@ -257,7 +257,7 @@ class DeckLawConfig(StrictModel):
                                "(tagland.control.deck_confirm).")
     confirm_min_px: float = Field(16.0, gt=0.0, le=1000.0, description="... another tag projected at least this "
                                   "wide, px, and wholly in the image must be seen: from 16 px the small tag was "
-                                  "detected in every frame of four tuning flights with 1.5-2 px of blur (12-16 px: "
+                                  "detected in every frame of three tuning flights with 1.5-2 px of blur (12-16 px: "
                                   "67-100 %); with the default board 1.9 m above the deck, before the commit height.")
     confirm_misses: int = Field(5, ge=1, le=1000, description="... the largest tag seen alone where another had to "
                                 "be, this many frames in a row (0.5 s at the camera's 10 Hz): the track is a decoy; "

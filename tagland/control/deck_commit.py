@@ -28,13 +28,18 @@ def commit_tilt_margin_deg(d: DeckLawConfig, wind_m_s2: float) -> float:
 
 
 def commit_reason(g: dict, veh, d: DeckLawConfig, tilt_limit_deg: float, gust_m_s2: float,
-                  wind_m_s2: float = 0.0) -> str | None:
+                  wind_m_s2: float = 0.0, lean_limit_deg: float | None = None) -> str | None:
+    """Why the final approach may begin now, or None. `tilt_limit_deg`: the touchdown tilt in the direction keeping
+    pace leans; `lean_limit_deg`: the touchdown tilt in the direction the vehicle leans now (None: not judged)."""
     margin = commit_tilt_margin_deg(d, wind_m_s2)
     if g["age"] > d.fresh_s or g["need"] > tilt_limit_deg - margin:
         return None  # stale, or (in wind) keeping pace leaves too little tilt to correct with before the limit
     tilt = tilt_deg(veh.roll, veh.pitch)
     if tilt - g["need"] > d.commit_max_tilt_deg:
         return None  # a gust (or a correction) leans it beyond what keeping pace needs: wait for a lull
+    if lean_limit_deg is not None and tilt > lean_limit_deg:
+        return None  # leaning past what the airframe touches down with: committed at 26 deg towards a body corner
+        # (24 deg there; wind tuning seed 3, trial 23), the vehicle met the deck in a gust and tipped over
     if gust_m_s2 > d.commit_max_gust_m_s2:
         return None  # a gust is blowing: it may drop or turn in the final second
     if math.hypot(*g["v_rel"]) > d.commit_max_rel_speed_m_s:

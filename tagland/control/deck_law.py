@@ -183,7 +183,8 @@ class DeckLaw:
     def _commit_reason(self, g: dict, veh) -> str | None:
         if not self.confirm.commit_ok():
             return None  # the board's other tags had to be seen on this track and never were
-        return commit_reason(g, veh, self.config.deck, g["limit"], self._gust(), math.hypot(*self.drag.b[:2]))
+        lean = self.touchdown_tilt.limit_deg(-math.tan(veh.pitch), math.tan(veh.roll))  # towards the lean now
+        return commit_reason(g, veh, self.config.deck, g["limit"], self._gust(), math.hypot(*self.drag.b[:2]), lean)
 
     def entered(self, state, before, veh, t: float) -> None:
         if state is State.FINAL:

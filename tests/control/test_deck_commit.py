@@ -122,3 +122,13 @@ def test_final_goes_around_when_the_deck_slides_under_the_vehicle():
     fast = law.config.deck.final_abort_rel_speed_m_s + 0.1
     assert law.verdict.final_off_reason(_g(v_rel=(0.0, fast))) is not None
     assert law.verdict.final_off_reason(_g(v_rel=(0.0, fast - 0.2))) is None
+
+
+def test_no_commit_while_leaning_past_the_touchdown_tilt_in_the_leans_direction():
+    # wind tuning seed 3, trial 23: committed at 26 deg leaning forward-left (a body corner, 24 deg of touchdown tilt),
+    # 18 deg to keep pace; a gust at the contact tipped it over. Straight forward (33 deg) the same lean is fine.
+    law = _law()
+    need = 18.0
+    assert law._commit_reason(_g(need=need), _veh(roll_deg=-21.0, pitch_deg=-15.5)) is None
+    assert law._commit_reason(_g(need=need), _veh(pitch_deg=-26.0)) is not None
+    assert law._commit_reason(_g(need=need), _veh(roll_deg=-15.0, pitch_deg=-11.0)) is not None  # 18.5 deg: within
