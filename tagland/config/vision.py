@@ -1,4 +1,4 @@
-"""Vision configuration: the landing-board file schema and the detector settings.
+"""Vision configuration: the landing-board file schema and the detector's decode sharpening.
 
 A board file (TOML or JSON) looks like::
 
@@ -74,13 +74,3 @@ class BoardConfig(StrictModel):
 # 8 m; unchanged at 6 m and through 0-1 px, where both read all; neither through 3 px from 8 m), with no false
 # decode in those frames nor in the reference photos (25/25 of their tags found, 24/25 at 0.25). docs/RESULTS.md.
 DECODE_SHARPENING = 1.0
-
-
-class DetectorConfig(StrictModel):
-    decimate: float = Field(
-        2.0, ge=1.0, le=8.0, description="AprilTag quad_decimate for full-frame search (1 = full resolution)."
-    )
-    refine_edges: bool = Field(True, description="AprilTag refine_edges.")
-    nthreads: int = Field(1, ge=1, le=64, description="Detector threads.")
-    decode_sharpening: float = Field(DECODE_SHARPENING, ge=0.0, le=10.0, description="AprilTag decode_sharpening.")
-    max_hamming: int = Field(2, ge=0, le=3, description="Reject detections with more corrected bits than this.")

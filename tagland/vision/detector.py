@@ -61,12 +61,6 @@ class TagDetector:
         self._det, self._lock = _shared_detector(self.family, int(nthreads), int(self.refine_edges),
                                                  float(decode_sharpening))
 
-    @classmethod
-    def from_config(cls, cfg, board: Board | None = None) -> "TagDetector":
-        """From a validated `tagland.config.vision.DetectorConfig`."""
-        return cls(board, decimate=cfg.decimate, refine_edges=cfg.refine_edges, nthreads=cfg.nthreads,
-                   decode_sharpening=cfg.decode_sharpening, max_hamming=cfg.max_hamming)
-
     def detect_raw(self, gray: np.ndarray, offset_xy: tuple[float, float] = (0.0, 0.0)) -> list[Detection]:
         """Detect in `gray` (a crop whose top-left pixel is at `offset_xy` of the full frame)."""
         img = np.ascontiguousarray(gray, dtype=np.uint8)

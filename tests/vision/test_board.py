@@ -83,14 +83,3 @@ def test_board_texture_places_tags_where_the_board_says():
         u = (t.center_xy[1] + 0.5) * 200 - 0.5  # column from board y, pixel-centre convention
         v = (1.5 - t.center_xy[0]) * 200 - 0.5  # row from board x (forward is up)
         assert r.center - 20 - 0.5 == pytest.approx([u, v], abs=0.05)
-
-
-def test_detector_from_validated_config(tmp_path):
-    from tagland.config import validate
-    from tagland.config.vision import DetectorConfig
-    from tagland.vision.detector import TagDetector
-
-    det = TagDetector.from_config(validate(DetectorConfig, {"decimate": 1.5, "refine_edges": False}, "flags"))
-    assert det.decimate == 1.5 and det.refine_edges is False
-    with pytest.raises(UserError, match="decimate"):
-        validate(DetectorConfig, {"decimate": 0.5}, "flags")
