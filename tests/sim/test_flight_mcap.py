@@ -143,6 +143,37 @@ def test_live_log_serves_on_loopback(tmp_path):
     assert (tmp_path / "f.mcap").stat().st_size > 0
 
 
+def test_close_stops_the_live_server_before_it_finishes_the_file(tmp_path):
+    """The order that keeps a viewer connecting at the end from deadlocking the process: the writer's
+    close holds the GIL while it waits for the SDK context's lock, which the server's thread holds while
+    it registers the new client and waits for the GIL to log (3 hangs in 70 fresh processes before)."""
+    from tagland.flight.flight_log import FlightLog
+    from tagland.vision.board import default_board
+    from tagland.vision.camera import default_camera
+
+    log = FlightLog(tmp_path / "f.mcap", default_camera(), default_board(), live=True, live_port=0)
+    calls = []
+    server, writer = log._server, log._writer
+
+    class Spy:
+        def __init__(self, name, inner):
+            self.name, self.inner = name, inner
+
+        def stop(self):
+            calls.append(self.name)
+            self.inner.stop()
+
+        def close(self):
+            calls.append(self.name)
+            self.inner.close()
+    log._server, log._writer = Spy("server", server), Spy("writer", writer)
+    log.close()
+    assert calls == ["server", "writer"]
+    assert (tmp_path / "f.mcap").stat().st_size > 0
+    log.close()  # twice: nothing left to stop or finish
+    assert calls == ["server", "writer"]
+
+
 def _json_fields_seen(path) -> dict[str, set]:
     """Each JSON channel's fields sent, asserting one type a schema field and every value of that type."""
     from mcap.reader import make_reader
