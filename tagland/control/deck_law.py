@@ -45,6 +45,7 @@ whose legs are the camera footprint apart (tagland.control.search). Pure: only t
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 from tagland.config.pilot import PilotConfig
 from tagland.control.airframe import TouchdownTilt
@@ -105,6 +106,7 @@ class DeckLaw:
         self._chasing = False  # searching along the deck's prediction
         self._commit: tuple[float, float] | None = None  # (t, downward speed) at the commit
         self._stale_climb = False  # low over a deck no frame shows: climbing back to the balk height
+        self._dropped: str | None = None  # why the last track was dropped (a decoy), until a new one starts
 
     # ---- inputs ----------------------------------------------------------------------------
 
@@ -141,10 +143,14 @@ class DeckLaw:
         if self.tracker.filter.starts != self._track_no:
             self._track_no = self.tracker.filter.starts
             self.confirm.new_track()
+            self._dropped = None
         self.confirm.frame(dets, self._size)
         if self.confirm.decoy:
             self.tracker.filter.disown()
             self.confirm.new_track()
+            n, e = self.tracker.filter.vetting.decoys[-1] if self.tracker.filter.vetting.decoys else (math.nan,) * 2
+            self._dropped = (f"the tag at ({n:.1f}, {e:.1f}) m showed without the board's other tags "
+                             f"{self.config.deck.confirm_misses} times where they had to be seen: a decoy")
 
     def contact_height(self) -> tuple[float, float] | None:
         g = self._g
@@ -177,8 +183,9 @@ class DeckLaw:
     def verdicts(self, t: float, state, veh) -> Verdicts:
         g = self._g
         if g is None:
-            return Verdicts(None)
-        return self.verdict.judge(g, t, state, veh, self._commit_reason, self.intercept.plan is not None)
+            return Verdicts(None, dropped=self._dropped)
+        v = self.verdict.judge(g, t, state, veh, self._commit_reason, self.intercept.plan is not None)
+        return replace(v, dropped=self._dropped) if self._dropped else v
 
     def _commit_reason(self, g: dict, veh) -> str | None:
         if not self.confirm.commit_ok():
@@ -193,6 +200,7 @@ class DeckLaw:
         if state is State.TRACK and before is State.SEARCH:
             self._integral, self._int_t = (0.0, 0.0), None  # a new acquisition
         if state is State.SEARCH:
+            self._dropped = None  # named once, in the transition to LOST
             newest = self.tracker.track.newest
             self.search_pattern.restart(None if newest is None else newest.position_ned)
 

@@ -39,6 +39,7 @@ class Verdicts:
     go_around: str | None = None  # climb and re-approach, with the reason
     resume: str | None = None  # the go-around is over: approach again
     decline: str | None = None  # this deck cannot be landed on safely: abort
+    dropped: str | None = None  # the target was dropped (not the deck: a decoy), with the reason
 
 
 @dataclass(frozen=True)

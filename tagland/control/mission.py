@@ -66,6 +66,7 @@ class Facts:
     go_around: str | None = None  # reason if the law asks to climb and re-approach (TRACK, FINAL)
     resume: str | None = None  # reason if the law ends a go-around
     decline: str | None = None  # reason if the law declines this deck (TRACK)
+    dropped: str | None = None  # reason if the law dropped its target (a decoy): named when the target is lost
 
 
 class Mission:
@@ -119,7 +120,7 @@ class Mission:
                 self.go(S.ABORT, f.t, f"no tag for {m.search_timeout_s:g} s of search")
         elif s is S.TRACK:
             if not seen:
-                self.go(S.LOST, f.t, f"target not seen for {m.track_hold_s:g} s")
+                self.go(S.LOST, f.t, self._unseen(f, f"target not seen for {m.track_hold_s:g} s"))
             elif f.decline is not None:
                 self.go(S.ABORT, f.t, f"{f.decline}: decline")
             elif f.go_around is not None:
@@ -135,7 +136,7 @@ class Mission:
                 self.go(S.SEARCH, f.t, f"lost for {m.lost_grace_s:g} s: climb back to {m.takeoff_altitude_m:g} m")
         elif s is S.GO_AROUND:
             if not seen:
-                self.go(S.LOST, f.t, f"target not seen for {m.track_hold_s:g} s in the go-around")
+                self.go(S.LOST, f.t, self._unseen(f, f"target not seen for {m.track_hold_s:g} s in the go-around"))
             elif f.resume is not None:
                 self.go(S.TRACK, f.t, f"{f.resume}: approach again")
         elif s is S.FINAL:
@@ -144,4 +145,10 @@ class Mission:
             elif f.go_around is not None:
                 self.go(S.GO_AROUND, f.t, f"{f.go_around}: go around")
             elif f.target_age_s is None or f.target_age_s > m.final_lost_grace_s:
-                self.go(S.LOST, f.t, f"target not seen for {m.final_lost_grace_s:g} s in final approach")
+                why = f"target not seen for {m.final_lost_grace_s:g} s in final approach"
+                self.go(S.LOST, f.t, self._unseen(f, why))
+
+    @staticmethod
+    def _unseen(f: Facts, why: str) -> str:
+        """The reason for LOST: the law's, when it dropped the target itself (a decoy), else `why`."""
+        return f"{f.dropped}: target dropped" if f.dropped else why

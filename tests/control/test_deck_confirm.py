@@ -11,9 +11,11 @@ from hypothesis import strategies as st
 from tagland.config.pilot import pilot_config
 from tagland.config.vision import BoardConfig
 from tagland.control.deck_confirm import BoardConfirm, Seen
-from tagland.control.mission import State
+from tagland.control.deck_law import DeckLaw
+from tagland.control.mission import Facts, Mission, State
 from tagland.control.pilot import Pilot
-from tagland.types import Detection
+from tagland.control.safety import clean_vehicle
+from tagland.types import Detection, VehicleState
 
 from ._pointmass import CX, CY, DECK_UP, F, H, W, World
 from .test_deck_pilot import fly
@@ -138,3 +140,27 @@ def test_the_same_board_with_its_small_tag_is_landed_on():
     assert touch is not None and touch[0], (touch, p.status.transitions)
     assert not p.law.tracker.filter.vetting.decoys
     assert p.law.confirm.confirmed
+
+
+def test_the_drop_of_a_decoy_is_named_in_the_laws_verdicts_and_the_transition_to_lost(monkeypatch):
+    said: list[str | None] = []
+    real = DeckLaw.verdicts
+
+    def verdicts(self, t, state, veh):
+        v = real(self, t, state, veh)
+        said.append(v.dropped)
+        return v
+
+    monkeypatch.setattr(DeckLaw, "verdicts", verdicts)
+    _fly_over(ids=(0,))
+    named = [s for s in said if s]
+    assert named and "a decoy" in named[0], said[-5:]
+    # the mission names it when the target is lost, instead of "target not seen"
+    m = Mission(pilot_config("deck"))
+    m.state = State.TRACK
+    veh = clean_vehicle(VehicleState(armed=True, landed=False, altitude_m=3.0))
+    m.decide(Facts(10.0, veh, None, None, dropped=named[0]))
+    assert m.transitions[-1].reason == f"{named[0]}: target dropped"
+    m.state = State.TRACK
+    m.decide(Facts(11.0, veh, None, None))
+    assert m.transitions[-1].reason.startswith("target not seen")
