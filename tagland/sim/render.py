@@ -26,6 +26,7 @@ part's width is a multiple of `EXTENT_COLUMNS`. `tests/vision/test_render.py` ho
 from __future__ import annotations
 
 import functools
+import hashlib
 import os
 from dataclasses import dataclass
 import tempfile
@@ -107,17 +108,22 @@ def cached_ground_texture(seed: int, size: int = GROUND_TILE_PX, px_per_m: float
     except (OSError, ValueError, EOFError):
         pass
     tex = ground_texture(seed, size, px_per_m)
+    _write_cache(path, lambda f: np.save(f, tex, allow_pickle=False))
+    return tex
+
+
+def _write_cache(path: Path, save) -> None:
+    """save(file) into `path` atomically (a temporary file renamed into place); a read-only home: nothing kept."""
     tmp = None
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
         with os.fdopen(fd, "wb") as f:
-            np.save(f, tex, allow_pickle=False)
+            save(f)
         os.replace(tmp, path)
-    except OSError:  # a read-only home: build it every time
+    except OSError:
         if tmp is not None:
             Path(tmp).unlink(missing_ok=True)
-    return tex
 
 
 def _mips(top: np.ndarray, top_ppm: float, max_ppm: float, min_ppm: float) -> list[tuple[float, np.ndarray]]:
@@ -138,12 +144,48 @@ def _mips(top: np.ndarray, top_ppm: float, max_ppm: float, min_ppm: float) -> li
     return levels
 
 
+BOARD_LEVELS_VERSION = 1  # bump whenever the board's levels change in a way `_board_levels_key` does not see
+
+
 @functools.lru_cache(maxsize=4)
 def _board_levels(board: Board) -> list[tuple[float, np.ndarray]]:
-    """The board texture's mip levels (~40 ms to build), the same under every ground: a batch worker
-    builds a renderer for each ground pattern it meets. Read only (the warps' source)."""
+    """The board texture's mip levels, the same under every ground: a batch worker builds a renderer for each
+    ground pattern it meets. Read only (the warps' source). Building them takes ~35 ms (the texture at
+    BOARD_TOP_PX_PER_M, then the INTER_AREA halvings), 2 % of a short `tagland sim`; they are kept in the
+    user's cache directory as the ground textures are (loading them back takes ~2 ms)."""
+    path = _cache_dir() / f"board-levels-{_board_levels_key(board)}.npy"
+    try:  # the levels' pixels per metre, then each level, one array after the other in one file
+        with open(path, "rb") as f:
+            ppm = np.load(f, allow_pickle=False)
+            imgs = [np.load(f, allow_pickle=False) for _ in range(len(ppm))]
+        if ppm.ndim == 1 and len(imgs) > 0 and all(i.dtype == np.uint8 and i.ndim == 2 for i in imgs):
+            return list(zip(ppm.tolist(), imgs))
+    except (OSError, ValueError, EOFError):
+        pass
     top = board_texture(board, BOARD_TOP_PX_PER_M)
-    return _mips(top, BOARD_TOP_PX_PER_M, BOARD_MAX_LEVEL_PX_PER_M, BOARD_MIN_LEVEL_PX_PER_M)
+    levels = _mips(top, BOARD_TOP_PX_PER_M, BOARD_MAX_LEVEL_PX_PER_M, BOARD_MIN_LEVEL_PX_PER_M)
+
+    def save(f):
+        np.save(f, np.array([ppm for ppm, _ in levels]), allow_pickle=False)
+        for _, img in levels:
+            np.save(f, img, allow_pickle=False)
+
+    _write_cache(path, save)
+    return levels
+
+
+def _board_levels_key(board: Board) -> str:
+    """What the levels are made of: the board, the resolutions, the code that draws and halves them (the tag
+    images' module and `_mips`), and the OpenCV and NumPy versions that run it."""
+    import inspect
+
+    import cv2
+
+    from tagland.vision import tag_images
+
+    parts = [repr(board), repr((BOARD_TOP_PX_PER_M, BOARD_MAX_LEVEL_PX_PER_M, BOARD_MIN_LEVEL_PX_PER_M)),
+             Path(tag_images.__file__).read_text(), inspect.getsource(_mips), cv2.__version__, np.__version__]
+    return f"v{BOARD_LEVELS_VERSION}-" + hashlib.sha1("\n".join(parts).encode()).hexdigest()[:16]
 
 
 def _pick(levels: list[tuple[float, np.ndarray]], needed_ppm: float) -> tuple[float, np.ndarray]:

@@ -49,3 +49,47 @@ def test_shared_detector_finds_what_a_dedicated_one_finds_at_each_decimation(ren
         for d in ours:
             r = next(r for r in theirs if r.tag_id == d.tag_id)
             assert np.allclose(np.sort(d.corners.ravel()), np.sort(np.asarray(r.corners).ravel() - 0.5))
+
+
+def _built_levels(board):
+    from tagland.vision.tag_images import board_texture
+
+    top = board_texture(board, render.BOARD_TOP_PX_PER_M)
+    return render._mips(top, render.BOARD_TOP_PX_PER_M, render.BOARD_MAX_LEVEL_PX_PER_M, render.BOARD_MIN_LEVEL_PX_PER_M)
+
+
+def _same_levels(a, b) -> bool:
+    return len(a) == len(b) and all(p == q and x.shape == y.shape and x.tobytes() == y.tobytes()
+                                    for (p, x), (q, y) in zip(a, b))
+
+
+def test_the_board_levels_are_kept_on_disk_and_read_back_to_the_byte(tmp_path, monkeypatch, board):
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    render._board_levels.cache_clear()
+    try:
+        built = render._board_levels(board)
+        assert _same_levels(built, _built_levels(board))
+        (f,) = (tmp_path / "tagland").iterdir()  # one file, no temporary one left behind
+        render._board_levels.cache_clear()
+        monkeypatch.setattr(render, "board_texture", lambda *a: pytest.fail("rebuilt instead of read"))
+        assert _same_levels(render._board_levels(board), built)
+    finally:
+        render._board_levels.cache_clear()
+
+
+def test_damaged_board_levels_are_rebuilt_and_another_board_has_its_own(tmp_path, monkeypatch, board):
+    import dataclasses
+
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    render._board_levels.cache_clear()
+    try:
+        render._board_levels(board)
+        (f,) = (tmp_path / "tagland").iterdir()
+        f.write_bytes(f.read_bytes()[:1000])  # cut short
+        render._board_levels.cache_clear()
+        assert _same_levels(render._board_levels(board), _built_levels(board))
+        wider = dataclasses.replace(board, width_m=board.width_m + 0.5)
+        assert _same_levels(render._board_levels(wider), _built_levels(wider))
+        assert len(list((tmp_path / "tagland").iterdir())) == 2
+    finally:
+        render._board_levels.cache_clear()
