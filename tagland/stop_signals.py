@@ -4,10 +4,10 @@ Python runs a signal handler between any two bytecodes. A KeyboardInterrupt rais
 imports can surface as `ImportError: initialization failed` from a C extension's init (MuJoCo's,
 with a traceback), or escape an extension's internal `PyRun_String` and set CPython's "unhandled
 KeyboardInterrupt" flag, so that the process kills itself with SIGINT at exit whatever it returned.
-So a stop that arrives during an import is held and delivered again a moment later, and one that
-arrives outside the command's own `try` is held for it; only inside `armed()` does a stop become a
-KeyboardInterrupt, which the command's clean-up (staged outputs removed, a flight left in HOLD, a
-batch's trials kept) then handles.
+So a stop that arrives during an import, or while numba compiles, is held and delivered again a
+moment later, and one that arrives outside the command's own `try` is held for it; only inside
+`armed()` does a stop become a KeyboardInterrupt, which the command's clean-up (staged outputs
+removed, a flight left in HOLD, a batch's trials kept) then handles.
 """
 
 from __future__ import annotations
@@ -56,10 +56,20 @@ def check() -> None:
         raise KeyboardInterrupt
 
 
-def _in_import(frame) -> bool:
+_COMPILER_DIRS = ("/numba/", "/llvmlite/")  # as installed: site-packages/numba/..., site-packages/llvmlite/...
+
+
+def _in_import_or_compile(frame) -> bool:
+    """Inside an import, or inside numba's compiler (Python code all the way down to llvmlite's ctypes
+    calls and callbacks): a KeyboardInterrupt raised there is dropped by a ctypes callback, printed as
+    "Exception ignored" by a half-built object's __del__ (llvmlite's PassBuilder), or leaves the compiler
+    broken. A compiled function's own calls run no Python frame of numba's, so only compiling (or
+    loading from the cache) holds a stop, for as long as it lasts (~13 s once in a clean checkout)."""
     while frame is not None:
         name = frame.f_code.co_filename
         if name.startswith("<frozen importlib.") or name.endswith(("importlib/_bootstrap.py", "importlib/_bootstrap_external.py")):
+            return True
+        if any(d in name for d in _COMPILER_DIRS):
             return True
         frame = frame.f_back
     return False
@@ -80,7 +90,7 @@ def _deliver_again_soon(signum: int) -> None:
 
 def stop(signum: int, frame) -> None:
     """The handler for the three stop signals."""
-    if _in_import(frame):
+    if _in_import_or_compile(frame):
         if signum not in _held:
             _held.add(signum)
             _deliver_again_soon(signum)

@@ -101,3 +101,44 @@ def test_a_stop_dropped_inside_a_ctypes_callback_is_raised_again_quietly(capsys)
     assert "Traceback" not in capsys.readouterr().err
     with stop_signals.armed():
         stop_signals.check()  # nothing pending: a new try starts clean
+
+
+def test_a_stop_while_numba_compiles_waits_for_the_compiler(taken_over):
+    """A stop inside numba's compiler (Python frames under numba/ or llvmlite/) is held like one inside an import:
+    raised there, it was dropped by llvmlite's ctypes callbacks or printed by a half-built PassBuilder's __del__
+    ('Exception ignored ... no attribute _as_parameter_'), and `tagland sim` ran on to exit 0 (two CI runs)."""
+    scope = {}
+    exec(compile("import os, signal, time\n"
+                 "def compile_for_a_while(reached):\n"
+                 "    os.kill(os.getpid(), signal.SIGTERM)\n"
+                 "    for _ in range(100):\n"
+                 "        time.sleep(0.001)\n"
+                 "    reached.append('compiled')\n",
+                 "/site-packages/numba/core/fake_compiler.py", "exec"), scope)
+    reached = []
+    with pytest.raises(KeyboardInterrupt):
+        with stop_signals.armed():
+            scope["compile_for_a_while"](reached)
+            reached.append("returned")
+            time.sleep(5)  # the held stop is delivered again here
+    assert reached == ["compiled", "returned"]
+
+
+def test_a_stop_dropped_after_the_flight_publishes_nothing(tmp_path, monkeypatch):
+    """The last safe point before a run's outputs are renamed into place raises a dropped stop again."""
+    import ctypes
+
+    import tagland.flight.figures as figures
+    from tagland.config.scenario import ScenarioConfig
+    from tagland.sim.runner import simulate
+
+    real = figures.write_figures
+
+    def write_then_drop_a_stop(*a, **k):
+        real(*a, **k)
+        ctypes.CFUNCTYPE(None)(lambda: stop_signals.stop(signal.SIGTERM, None))()  # dropped by ctypes
+    monkeypatch.setattr(figures, "write_figures", write_then_drop_a_stop)
+    with pytest.raises(KeyboardInterrupt):
+        with stop_signals.armed():
+            simulate(ScenarioConfig(max_duration=1.0), tmp_path / "run", video=False)
+    assert not (tmp_path / "run").exists() and not list(tmp_path.iterdir())

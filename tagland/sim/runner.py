@@ -163,6 +163,7 @@ def simulate(scenario, out_dir: Path | None = None, *, video: bool = True,
             telem.write_csv(tmp / "telemetry.csv")
             write_figures(telem, tmp, summary)
             write_summary(tmp, summary)
+            stop_signals.check()  # a stop dropped anywhere in the run: nothing is published
             publish(tmp, out_dir)
         return summary
     finally:
