@@ -87,7 +87,8 @@ class Pilot:
         before = self.mission.state
         v = self.law.verdicts(t, before, veh)
         contact = self.contact.update(t, veh.vz, self.config.descent.fast_rate_m_s, before is State.FINAL)
-        self.mission.decide(Facts(t, veh, v.target_age_s, v.final_trigger, contact, v.go_around, v.resume, v.decline))
+        self.mission.decide(Facts(t, veh, v.target_age_s, v.final_trigger, contact, v.go_around, v.resume, v.decline,
+                                  v.dropped))
         state = self.mission.state
         if state is not before:
             self._enter(state, before, veh, t)

@@ -133,6 +133,8 @@ def test_the_pilot_drops_a_lone_large_tag_before_the_commit_height_and_never_com
     assert lowest > cfg.descent.final_height_m + cfg.deck.commit_above_m, lowest  # dropped before the commit zone
     assert any(tr.target == "search" for tr in p.status.transitions[1:])  # climbs back and searches
     assert heights[-1][1] > 4.0  # back at the search height, not re-acquiring it
+    lost = [tr.reason for tr in p.status.transitions if tr.target == "lost"]
+    assert lost and "a decoy" in lost[0] and lost[0].endswith("target dropped"), lost  # the pilot names why
 
 
 def test_the_same_board_with_its_small_tag_is_landed_on():
