@@ -72,6 +72,13 @@ def _pose_of(vs: VehicleState) -> Pose | None:
     return Pose(t, p, v, r, pt, y)
 
 
+def _later_than(vs: VehicleState, t: float) -> bool:
+    try:
+        return float(vs.time_s) > t
+    except (TypeError, ValueError, AttributeError):
+        return False
+
+
 class VehicleTrack:
     """The autopilot's states of the last `keep_s`, in time order, interpolated at any time inside.
 
@@ -92,7 +99,12 @@ class VehicleTrack:
         self._arrays = None
 
     def add(self, states) -> None:
+        """Append the states newer than the newest kept. The pilot passes its whole history (~31 states) at each
+        step, of which one or two are new: their times are compared before a Pose is built and checked (it was
+        13 % of a batch trial's CPU, speed's profile), so the same poses are kept."""
         for vs in states:
+            if self._t and not _later_than(vs, self._t[-1]):
+                continue  # not newer than what we have (or no time): _pose_of would not be kept either
             p = _pose_of(vs)
             if p is None or (self._t and p.t <= self._t[-1]):
                 continue  # unknown time, or not newer than what we have
