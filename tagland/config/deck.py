@@ -171,10 +171,6 @@ class DeckLawConfig(StrictModel):
     final_abort_rel_speed_m_s: float = Field(0.45, gt=0.0, le=30.0, description="... or the vehicle moves this fast "
                                              "relative to the deck (after contact it slid on at that speed, tripped "
                                              "over a skid and off the deck's side in gusts), m/s.")
-    final_close_m_s: float = Field(0.15, gt=0.0, le=10.0, description="Committed, the proportional term is "
-                                   "clamped to kd_per_s x this: the offset is closed no faster than this against the "
-                                   "damping (kp 3 closed a 0.2 m offset at 0.4-0.5 m/s, and the skids met the deck "
-                                   "sliding: wind tuning seed 7, trial 34), m/s.")
     final_correction_tilt_deg: float = Field(8.0, ge=0.0, le=60.0, description="Committed, the tilt is clamped to "
                                              "what keeping pace needs plus this (never past the touchdown tilt), deg.")
     commit_wait_s: float = Field(4.0, gt=0.0, le=60.0, description="Below the final height without a commit this "

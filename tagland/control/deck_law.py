@@ -225,10 +225,9 @@ class DeckLaw:
         return heading_to_ned(c.ki_per_s3 * ia, c.ki_per_s3 * ix, est.heading_rad)
 
     def _pursue(self, g: dict, veh, max_tilt_deg: float, yaw: float, integrate: bool = True,
-                touchdown: TouchdownTilt | None = None, p_max: float | None = None) -> tuple[float, float]:
+                touchdown: TouchdownTilt | None = None) -> tuple[float, float]:
         """(pitch_deg, roll_deg) that follows the deck, in the heading frame of the yaw setpoint `yaw` sent with it;
-        with `touchdown`, never leaning more than the airframe touches down with in the lean's direction; the
-        proportional term clamped to `p_max` (None: deck.p_max_m_s2)."""
+        with `touchdown`, never leaning more than the airframe touches down with in the lean's direction."""
         c = self.config.deck
         est = g["est"]
         i_n, i_e = self._integrate(g, self._t) if integrate else (0.0, 0.0)
@@ -239,7 +238,7 @@ class DeckLaw:
         an, ae = est.accel_ne
         k = self.drag.k
         kp = gain_schedule(c, g["h"])
-        pn, pe = clamp_norm(kp * g["e"][0], kp * g["e"][1], c.p_max_m_s2 if p_max is None else p_max)
+        pn, pe = clamp_norm(kp * g["e"][0], kp * g["e"][1], c.p_max_m_s2)
         bn, be = self._push()
         a_n = k * vdn + bn + an + pn + c.kd_per_s * g["v_rel"][0] + i_n
         a_e = k * vde + be + ae + pe + c.kd_per_s * g["v_rel"][1] + i_e
@@ -316,10 +315,7 @@ class DeckLaw:
         need = tilt_deg_for_accel(math.hypot(*descent_accel(*g["need_ne"], *self._descent())))
         lim = min(self.config.grid.max_tilt_deg, need + d.final_correction_tilt_deg)
         yaw = self._yaw(g)
-        # the offset closed no faster than final_close_m_s against the damping: kp 3 on a 0.2 m offset slid the
-        # skids onto the deck at 0.4-0.5 m/s and the vehicle rolled over one (wind tuning seed 7, trial 34)
-        pitch, roll = self._pursue(g, veh, lim, yaw, touchdown=self.touchdown_tilt,
-                                   p_max=d.kd_per_s * d.final_close_m_s)
+        pitch, roll = self._pursue(g, veh, lim, yaw, touchdown=self.touchdown_tilt)
         return Steer(pitch, roll, rate, yaw)
 
     def _final_rate(self, t: float) -> float:

@@ -109,22 +109,3 @@ def test_the_offset_is_integrated_only_close_to_the_deck_centre():
     for k in range(20, 40):
         law._integrate(near, 0.1 * k)
     assert law._integral[0] > 0.0 and law._integral[1] == 0.0
-
-
-def test_committed_the_offset_is_closed_no_faster_than_the_final_close_speed():
-    # wind tuning seed 7, trial 34: kp 3 closed a 0.2 m offset at 0.4-0.5 m/s in the last half metre and the skids
-    # met the deck sliding; committed, the proportional term asks at most kd x final_close_m_s
-    import numpy as np
-
-    law = DeckLaw(pilot_config("deck", None, None))
-    d = law.config.deck
-    est = SimpleNamespace(heading_rad=0.0, turn_rate_rad_s=0.0, velocity_ne=(0.0, 0.0), accel_ne=(0.0, 0.0),
-                          covariance=np.zeros((8, 8)))
-    pose = SimpleNamespace(yaw=0.0, velocity_ned=(0.0, 0.0, 0.0))
-    law._g = _geometry(0.4) | dict(est=est, pose=pose, e=(0.25, 0.0), need_ne=(0.0, 0.0), need=0.0)
-    law.drag.k, law.drag.b = 1.0, (0.0, 0.0, 0.0)
-    law.entered(State.FINAL, State.TRACK, _veh(vz=0.5), 10.0)
-    s = law.final(10.0, _veh(vz=0.5), 0.0, 0.4)
-    asked = 9.81 * math.tan(math.radians(math.hypot(s.pitch_deg, s.roll_deg)))
-    assert asked == pytest.approx(d.kd_per_s * d.final_close_m_s, rel=0.3)  # not kp x 0.25 m = 0.75 m/s^2
-    assert s.pitch_deg < 0.0  # towards the centre, ahead (north, yaw 0)
