@@ -67,24 +67,31 @@ def test_restore_hands_back_a_stop_still_held():
     assert signal.getsignal(signal.SIGINT) is previous[signal.SIGINT]
 
 
-@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGHUP, signal.SIGINT])
-def test_the_cli_stopped_mid_import_exits_quietly(tmp_path, sig):
-    """The end-to-end case CI found: a stop while `tagland sim` imports MuJoCo. Here a module of the
-    command's own imports signals the process mid-import; the command must end 130 (or 128 + n),
-    one line at most, no traceback, nothing written."""
+def _sim_signalled_mid_import(tmp_path: Path, sig: int, disposition, *flags: str) -> subprocess.CompletedProcess:
+    """`tagland sim --no-video FLAGS --out tmp_path/run` in a child process whose first step imports a module that
+    signals the process with `sig`; the child starts with `sig` at `disposition`."""
     name = f"stopmod_cli_{int(sig)}"
     _module_that_signals_itself(tmp_path, name, sig)
+    args = ["sim", "--no-video", *flags, "--out", str(tmp_path / "run")]
     code = (f"import sys; sys.path.insert(0, {str(tmp_path)!r}); from tagland.cli import main as m\n"
             f"import tagland.cli.sim as s\n"
             f"orig = s._run_with_progress\n"
             f"def run(*a, **k):\n    import {name}\n    return orig(*a, **k)\n"
             f"s._run_with_progress = run\n"
-            f"sys.exit(m.main(['sim', '--no-video', '--out', {str(tmp_path / 'run')!r}]))\n")
+            f"sys.exit(m.main({args!r}))\n")
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, cwd=tmp_path,
+                          env=env, preexec_fn=lambda: signal.signal(sig, disposition))
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGHUP, signal.SIGINT])
+def test_the_cli_stopped_mid_import_exits_quietly(tmp_path, sig):
+    """The end-to-end case CI found: a stop while `tagland sim` imports MuJoCo. Here a module of the
+    command's own imports signals the process mid-import; the command must end 130 (or 128 + n),
+    one line at most, no traceback, nothing written."""
     # the child gets the signal's default disposition, as from a shell: a test run under `nohup` (this stop's CI
     # launches) passes SIGHUP on ignored, and then the command rightly runs on (the next test)
-    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, cwd=tmp_path, env=env,
-                       preexec_fn=lambda: signal.signal(sig, signal.SIG_DFL))
+    r = _sim_signalled_mid_import(tmp_path, sig, signal.SIG_DFL)
     assert r.returncode in (130, 128 + sig), (r.returncode, r.stderr[-800:])
     assert "Traceback" not in r.stderr and len(r.stderr.strip().splitlines()) <= 1, r.stderr[-800:]
     assert not (tmp_path / "run").exists() and not [p for p in tmp_path.iterdir() if p.name.startswith(".run")]
@@ -93,17 +100,7 @@ def test_the_cli_stopped_mid_import_exits_quietly(tmp_path, sig):
 def test_a_hangup_ignored_by_nohup_does_not_stop_the_cli(tmp_path):
     """`nohup tagland sim`: SIGHUP comes in ignored, and tagland leaves an ignored signal alone (it takes over only
     the stop signals still at their defaults), so a hangup mid-import does not stop the run."""
-    name = "stopmod_cli_nohup"
-    _module_that_signals_itself(tmp_path, name, signal.SIGHUP)
-    code = (f"import sys; sys.path.insert(0, {str(tmp_path)!r}); from tagland.cli import main as m\n"
-            f"import tagland.cli.sim as s\n"
-            f"orig = s._run_with_progress\n"
-            f"def run(*a, **k):\n    import {name}\n    return orig(*a, **k)\n"
-            f"s._run_with_progress = run\n"
-            f"sys.exit(m.main(['sim', '--no-video', '--max-duration', '3', '--out', {str(tmp_path / 'run')!r}]))\n")
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, cwd=tmp_path, env=env,
-                       preexec_fn=lambda: signal.signal(signal.SIGHUP, signal.SIG_IGN))
+    r = _sim_signalled_mid_import(tmp_path, signal.SIGHUP, signal.SIG_IGN, "--max-duration", "3")
     assert r.returncode == 0, (r.returncode, r.stderr[-800:])
     assert (tmp_path / "run" / "summary.json").exists()
 
