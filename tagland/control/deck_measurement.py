@@ -106,8 +106,8 @@ class VehicleTrack:
             if self._t and not _later_than(vs, self._t[-1]):
                 continue  # not newer than what we have (or no time): _pose_of would not be kept either
             p = _pose_of(vs)
-            if p is None or (self._t and p.t <= self._t[-1]):
-                continue  # unknown time, or not newer than what we have
+            if p is None:
+                continue  # not a usable state (its time is float(vs.time_s), checked newer just above)
             p = self._smoothed(p)
             self._t.append(p.t)
             self._poses.append(p)
