@@ -106,7 +106,7 @@ class FlightLog:
                                        ImageAnnotationsChannel, SceneUpdateChannel)
 
         self.camera, self.board = camera, board
-        self.camera_offset_frd = np.asarray(camera_offset_frd, dtype=np.float64)
+        self.camera_offset_frd = tuple(np.asarray(camera_offset_frd, dtype=np.float64).tolist())  # plain floats (record's)
         self.jpeg_quality = jpeg_quality
         self.ctx = foxglove.Context()  # this flight's own channels and sinks (a batch runs many flights)
         self._writer = foxglove.open_mcap(str(path), context=self.ctx) if path is not None else None

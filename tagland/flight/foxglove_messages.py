@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from tagland.frames import euler_to_R, nadir_camera_rotation, quaternion_xyzw, yaw_matrix
+from tagland.frames import euler_to_R, quaternion_xyzw
 
 WORLD, MAP, VEHICLE, DECK, CAMERA = "world", "map", "vehicle", "deck", "camera"
 # ENU from NED: x_enu = east, y_enu = north, z_enu = -down
@@ -38,12 +38,15 @@ def ts(t: float):
 
 def transform(stamp, parent: str, child: str, translation, R):
     """One FrameTransform at `stamp` (a foxglove Timestamp: one per instant, shared by its transforms);
-    R: the child's axes in the parent (3x3)."""
-    M = messages()
+    R: the child's axes in the parent (3x3 array or nested rows)."""
     x, y, z = translation.tolist() if isinstance(translation, np.ndarray) else (float(v) for v in translation)
-    qx, qy, qz, qw = quaternion_xyzw(R)
+    return _transform(stamp, parent, child, x, y, z, quaternion_xyzw(R))
+
+
+def _transform(stamp, parent: str, child: str, x: float, y: float, z: float, q):
+    M = messages()
     return M.FrameTransform(timestamp=stamp, parent_frame_id=parent, child_frame_id=child,
-                            translation=M.Vector3(x=x, y=y, z=z), rotation=M.Quaternion(x=qx, y=qy, z=qz, w=qw))
+                            translation=M.Vector3(x=x, y=y, z=z), rotation=M.Quaternion(x=q[0], y=q[1], z=q[2], w=q[3]))
 
 
 def static_transforms(t: float) -> list:
@@ -53,22 +56,38 @@ def static_transforms(t: float) -> list:
 
 def flight_transforms(rec, camera_offset_frd) -> list:
     """world -> vehicle (truth if the path has it, else the autopilot's estimate), world -> deck
-    (simulator only), vehicle -> camera (the gimbal holds it nadir, turning with the heading)."""
-    stamp, out = ts(rec.t), []
+    (simulator only), vehicle -> camera (the gimbal holds it nadir, turning with the heading).
+
+    In plain floats (rows of lists, not 3x3 arrays): it runs for every 50 Hz record, where numpy's
+    small arrays and products cost more than the arithmetic."""
     tr, v = rec.truth, rec.vehicle
     if tr is not None:
-        pos, R_wv = tr.pos_ned, np.asarray(tr.R_ned_frd, dtype=np.float64)
+        pos, R = tr.pos_ned.tolist(), np.asarray(tr.R_ned_frd, dtype=np.float64).tolist()
     elif v is not None:
-        pos, R_wv = v.position_ned, euler_to_R(v.roll, v.pitch, v.yaw)
+        pos, R = [float(c) for c in v.position_ned], euler_to_R(v.roll, v.pitch, v.yaw).tolist()
     else:
-        return out
-    out.append(transform(stamp, WORLD, VEHICLE, pos, R_wv))
-    R_wc = nadir_camera_rotation(math.atan2(R_wv[1, 0], R_wv[0, 0]))  # the gimbal: level, turning with the heading
-    out.append(transform(stamp, VEHICLE, CAMERA, camera_offset_frd, R_wv.T @ R_wc))
+        return []
+    stamp = ts(rec.t)
+    out = [_transform(stamp, WORLD, VEHICLE, *pos, quaternion_xyzw(R))]
+    out.append(_transform(stamp, VEHICLE, CAMERA, *camera_offset_frd, quaternion_xyzw(_vehicle_from_camera(R))))
     if tr is not None:
         ro = tr.rover
-        out.append(transform(stamp, WORLD, DECK, (ro.north, ro.east, tr.deck_down), yaw_matrix(ro.yaw)))
+        c, s = math.cos(ro.yaw), math.sin(ro.yaw)  # yaw_matrix(ro.yaw)'s entries
+        out.append(_transform(stamp, WORLD, DECK, ro.north, ro.east, tr.deck_down,
+                              quaternion_xyzw(((c, -s, 0.0), (s, c, 0.0), (0.0, 0.0, 1.0)))))
     return out
+
+
+def _vehicle_from_camera(R) -> tuple:
+    """R_wv.T @ nadir_camera_rotation(heading of R_wv), rows of floats: the gimbal's camera, level and turning
+    with the vehicle's heading, in the vehicle's body FRD. R: R_wv as rows."""
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R
+    yaw = math.atan2(r10, r00)
+    c, s = math.cos(yaw), math.sin(yaw)
+    # nadir_camera_rotation(yaw) = [[-s, -c, 0], [c, -s, 0], [0, 0, 1]]; row i of the product is column i of R_wv
+    return ((-s * r00 + c * r10, -c * r00 - s * r10, r20),
+            (-s * r01 + c * r11, -c * r01 - s * r11, r21),
+            (-s * r02 + c * r12, -c * r02 - s * r12, r22))
 
 
 def compressed_image(t: float, gray: np.ndarray, quality: int):

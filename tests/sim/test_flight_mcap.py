@@ -9,6 +9,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from tagland.config.scenario import ScenarioConfig
 from tagland.sim.runner import simulate
@@ -205,3 +207,16 @@ def test_json_channels_one_type_a_field(flight, tmp_path):
     simulate(ScenarioConfig(max_duration=14.0, controller="tagland"), tmp_path / "matrix", video=False)
     matrix = _json_fields_seen(tmp_path / "matrix" / "flight.mcap")
     assert {"state", "height_estimate_m", "cell_i"} <= matrix["/pilot/status"]
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.floats(-1.5, 1.5), st.floats(-1.5, 1.5), st.floats(-math.pi, math.pi))
+def test_camera_transform_in_plain_floats_is_the_matrix_product(roll, pitch, yaw):
+    """The record's vehicle -> camera rotation, in plain floats, is R_wv.T @ nadir_camera_rotation(heading) to
+    the last bit or so (numpy's product may fuse a multiply-add)."""
+    from tagland.flight.foxglove_messages import _vehicle_from_camera
+    from tagland.frames import euler_to_R, nadir_camera_rotation
+
+    R = euler_to_R(roll, pitch, yaw)
+    expected = R.T @ nadir_camera_rotation(math.atan2(R[1, 0], R[0, 0]))
+    assert np.abs(np.array(_vehicle_from_camera(R.tolist())) - expected).max() <= 4e-16
