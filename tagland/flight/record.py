@@ -28,6 +28,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from tagland.types import AttitudeSetpoint, Observation, PilotStatus, Setpoint, VehicleState
 
 
@@ -73,32 +75,34 @@ class Column:
     doc: str
     source: str  # a key of SOURCES
     read: Callable[[Any], Any]  # the value from that source (never None); None: unknown -> empty cell
+    digits: int | None = None  # a number, rounded to this many decimals (as round() does; not finite: empty)
 
     def value(self, step: StepRecord) -> Any:
         src = SOURCES[self.source](step)
-        return None if src is None else self.read(src)
+        return None if src is None else _r(self.read(src), self.digits)
 
 
-def _r(x, nd: int = 4):
-    if x is None:
-        return None
+def _r(x, nd: int | None):
+    """One cell as written: a number rounded to `nd` decimals (None if not finite), or as read (`nd` None)."""
+    if x is None or nd is None:
+        return x
     x = float(x)
-    return round(x, nd) if x - x == 0.0 else None  # finite (inf - inf and nan - nan are nan): ~40 cells a row
+    return round(x, nd) if x - x == 0.0 else None  # finite (inf - inf and nan - nan are nan)
 
 
-def _deg(x, nd: int = 3):
-    return None if x is None else _r(math.degrees(x), nd)
+def _degrees(x):
+    return None if x is None else math.degrees(x)
 
 
 def _ned(names: tuple[str, str, str], unit: str, doc: str, source: str, vector: Callable[[Any], Any]) -> tuple[Column, ...]:
     """The north, east and down columns of one NED vector: `doc` has a {} for the axis."""
-    return tuple(Column(n, unit, doc.format(axis), source, lambda x, i=i: _r(vector(x)[i]))
+    return tuple(Column(n, unit, doc.format(axis), source, lambda x, i=i: vector(x)[i], 4)
                  for i, (n, axis) in enumerate(zip(names, ("north", "east", "down"))))
 
 
 def _euler(names: tuple[str, str, str], doc: str, source: str, angles: Callable[[Any], tuple]) -> tuple[Column, ...]:
     """Roll, pitch and yaw columns in degrees: `doc` has a {} for the angle's name."""
-    return tuple(Column(n, "deg", doc.format(axis), source, lambda x, i=i: _deg(angles(x)[i]))
+    return tuple(Column(n, "deg", doc.format(axis), source, lambda x, i=i: _degrees(angles(x)[i]), 3)
                  for i, (n, axis) in enumerate(zip(names, ("roll", "pitch", "yaw"))))
 
 
@@ -112,7 +116,7 @@ def setpoint_kind(sp: Setpoint | None) -> str:
 
 def _frame_age(s: StepRecord):
     obs = s.observation
-    return None if obs is None or obs.capture_time is None else _r(s.t - obs.capture_time, 3)
+    return None if obs is None or obs.capture_time is None else s.t - obs.capture_time
 
 
 def _cell(i: int) -> Callable[[PilotStatus], Any]:
@@ -120,27 +124,27 @@ def _cell(i: int) -> Callable[[PilotStatus], Any]:
 
 
 COLUMNS: tuple[Column, ...] = (
-    Column("t", "s", "time on the path's clock (simulated, or since the flight started)", "step", lambda s: round(s.t, 4)),
+    Column("t", "s", "time on the path's clock (simulated, or since the flight started)", "step", lambda s: s.t, 4),
     # ground truth of the vehicle (simulator only)
     *_ned(("n", "e", "d"), "m", "vehicle {}, truth", "truth", lambda tr: tr.pos_ned),
     *_ned(("vn", "ve", "vd"), "m/s", "vehicle velocity {}, truth", "truth", lambda tr: tr.vel_ned),
     *_euler(("roll_deg", "pitch_deg", "yaw_deg"), "{}, truth", "truth", lambda tr: tr.euler),
     # the rover's deck (simulator only)
-    Column("rover_n", "m", "board centre north", "truth", lambda tr: _r(tr.rover.north)),
-    Column("rover_e", "m", "board centre east", "truth", lambda tr: _r(tr.rover.east)),
-    Column("rover_yaw_deg", "deg", "rover heading", "truth", lambda tr: _deg(tr.rover.yaw)),
-    Column("deck_down", "m", "NED down of the board's top centre (heave included)", "truth", lambda tr: _r(tr.deck_down)),
-    Column("height_above_deck", "m", "vehicle height above the deck top", "truth", lambda tr: _r(tr.height_above_deck)),
+    Column("rover_n", "m", "board centre north", "truth", lambda tr: tr.rover.north, 4),
+    Column("rover_e", "m", "board centre east", "truth", lambda tr: tr.rover.east, 4),
+    Column("rover_yaw_deg", "deg", "rover heading", "truth", lambda tr: _degrees(tr.rover.yaw), 3),
+    Column("deck_down", "m", "NED down of the board's top centre (heave included)", "truth", lambda tr: tr.deck_down, 4),
+    Column("height_above_deck", "m", "vehicle height above the deck top", "truth", lambda tr: tr.height_above_deck, 4),
     Column("offset_x", "m", "vehicle from the board centre, deck frame forward", "truth",
-           lambda tr: _r(tr.offset_in_deck_frame()[0])),
+           lambda tr: tr.offset_in_deck_frame()[0], 4),
     Column("offset_y", "m", "vehicle from the board centre, deck frame right", "truth",
-           lambda tr: _r(tr.offset_in_deck_frame()[1])),
+           lambda tr: tr.offset_in_deck_frame()[1], 4),
     # the setpoint sent (or, in sim --mavlink, last received)
     Column("sp_kind", "", "attitude / hold / takeoff / land / idle / none", "step", lambda s: setpoint_kind(s.setpoint)
            if s.setpoint is not None or s.status is not None else None),
     *_euler(("sp_roll_deg", "sp_pitch_deg", "sp_yaw_deg"), "attitude setpoint {}", "attitude_setpoint",
             lambda a: (a.roll, a.pitch, a.yaw)),
-    Column("sp_thrust", "0..1", "attitude setpoint thrust", "attitude_setpoint", lambda a: _r(a.thrust)),
+    Column("sp_thrust", "0..1", "attitude setpoint thrust", "attitude_setpoint", lambda a: a.thrust, 4),
     # the autopilot's own report (every path)
     Column("fc_mode", "", "autopilot mode (PX4 names)", "vehicle", lambda v: v.mode.value),
     Column("armed", "0/1", "autopilot armed", "vehicle", lambda v: int(v.armed)),
@@ -150,8 +154,8 @@ COLUMNS: tuple[Column, ...] = (
            if hasattr(st.state, "value") else st.state),
     Column("cell_i", "", "11x11 matrix cell of the target, column", "status", _cell(0)),
     Column("cell_j", "", "11x11 matrix cell of the target, row", "status", _cell(1)),
-    Column("pw_px", "px", "the tracked tag's pixel width (Pw)", "status", lambda st: _r(st.pixel_width, 2)),
-    Column("height_est_m", "m", "the pilot's height estimate", "status", lambda st: _r(st.height_estimate_m, 3)),
+    Column("pw_px", "px", "the tracked tag's pixel width (Pw)", "status", lambda st: st.pixel_width, 2),
+    Column("height_est_m", "m", "the pilot's height estimate", "status", lambda st: st.height_estimate_m, 3),
     # gear contacts (simulator only)
     Column("gear_on_deck", "0/1", "a skid or strut touches the deck", "truth", lambda tr: int(tr.gear_on_deck)),
     Column("gear_on_ground", "0/1", "a skid or strut touches the ground", "truth", lambda tr: int(tr.gear_on_ground)),
@@ -159,20 +163,20 @@ COLUMNS: tuple[Column, ...] = (
     *_ned(("ap_n", "ap_e", "ap_d"), "m", "autopilot local position {}", "vehicle", lambda v: v.position_ned),
     *_ned(("ap_vn", "ap_ve", "ap_vd"), "m/s", "autopilot velocity {}", "vehicle", lambda v: v.velocity_ned),
     *_euler(("ap_roll_deg", "ap_pitch_deg", "ap_yaw_deg"), "autopilot {}", "vehicle", lambda v: (v.roll, v.pitch, v.yaw)),
-    Column("ap_altitude_m", "m", "autopilot height above home", "vehicle", lambda v: _r(v.altitude_m)),
+    Column("ap_altitude_m", "m", "autopilot height above home", "vehicle", lambda v: v.altitude_m, 4),
     # what the pilot saw
     Column("detections", "", "board tags in the pilot's frame", "step",
            lambda s: None if s.observation is None else len(s.observation.detections)),
-    Column("frame_age_s", "s", "age of the pilot's frame at the step", "step", _frame_age),
+    Column("frame_age_s", "s", "age of the pilot's frame at the step", "step", _frame_age, 3),
     # the deck's motion (simulator only)
-    Column("deck_heave_m", "m", "deck heave, up, truth", "truth", lambda tr: _r(tr.deck.heave)),
-    Column("deck_roll_deg", "deg", "deck roll (right side down), truth", "truth", lambda tr: _deg(tr.deck.roll)),
-    Column("deck_pitch_deg", "deg", "deck pitch (bow up), truth", "truth", lambda tr: _deg(tr.deck.pitch)),
+    Column("deck_heave_m", "m", "deck heave, up, truth", "truth", lambda tr: tr.deck.heave, 4),
+    Column("deck_roll_deg", "deg", "deck roll (right side down), truth", "truth", lambda tr: _degrees(tr.deck.roll), 3),
+    Column("deck_pitch_deg", "deg", "deck pitch (bow up), truth", "truth", lambda tr: _degrees(tr.deck.pitch), 3),
     # the vision link and the faults (lockstep simulator only): the newest frame delivered to the pilot
     Column("frame_k", "", "its index (capture order)", "frame", lambda f: f.k),
-    Column("frame_capture_t", "s", "its content's true capture time", "frame", lambda f: _r(f.capture_t)),
-    Column("frame_stamp", "s", "its stamp as delivered (the pilot's capture_time)", "frame", lambda f: _r(f.stamp)),
-    Column("frame_latency_s", "s", "stamp - true capture time", "frame", lambda f: _r(f.latency)),
+    Column("frame_capture_t", "s", "its content's true capture time", "frame", lambda f: f.capture_t, 4),
+    Column("frame_stamp", "s", "its stamp as delivered (the pilot's capture_time)", "frame", lambda f: f.stamp, 4),
+    Column("frame_latency_s", "s", "stamp - true capture time", "frame", lambda f: f.latency, 4),
     Column("frame_lost", "0/1", "its detections were lost (dropout)", "frame", lambda f: int(f.lost)),
     Column("frames_lost", "", "frames whose detections were lost so far", "world", lambda w: w.frames_lost),
     Column("faults", "", "faults active, joined by '+'", "world", lambda w: "+".join(w.faults)),
@@ -181,21 +185,65 @@ HEADER: tuple[str, ...] = tuple(c.name for c in COLUMNS)
 INDEX: dict[str, int] = {name: i for i, name in enumerate(HEADER)}
 _PLAN = tuple((_SOURCE_NAMES.index(c.source), c.read) for c in COLUMNS)
 _SOURCE_FNS = tuple(SOURCES[k] for k in _SOURCE_NAMES)
+_ROUNDED = tuple((j, c.digits) for j, c in enumerate(COLUMNS) if c.digits is not None)
+
+
+def _raw_row(step: StepRecord) -> list:
+    """The cells as read, before rounding (`_rounded_rows`)."""
+    srcs = [source(step) for source in _SOURCE_FNS]
+    return [None if (x := srcs[i]) is None else read(x) for i, read in _PLAN]  # a list is built faster than a generator
 
 
 def row_of(step: StepRecord) -> tuple:
-    srcs = [source(step) for source in _SOURCE_FNS]
-    return tuple([None if (x := srcs[i]) is None else read(x) for i, read in _PLAN])  # a list is built faster than a generator
+    return _rounded_rows([_raw_row(step)])[0]
+
+
+def _rounded_rows(raw: list) -> list[tuple]:
+    """Rows as written: each number column rounded, a column at a time (`_rounded_column`), where round() on
+    each cell cost ~12 us of a 50 Hz row's ~30."""
+    if not raw:
+        return []
+    cols = list(zip(*raw))
+    for j, nd in _ROUNDED:
+        cols[j] = _rounded_column(cols[j], nd)
+    return list(zip(*cols))
+
+
+_TIE_BAND = 1e-6  # |x * 10**nd - (a half)| below this, or |x * 10**nd| >= 2**30: round() itself
+_EXACT_BELOW = float(2**30)
+
+
+def _rounded_column(values: tuple, nd: int) -> list:
+    """[_r(x, nd) for x in values], to the bit, in a few numpy calls. round() rounds the exact binary value of
+    x * 10**nd half to even; numpy rounds y = fl(x * 10**nd), which is within 2**-23 of it while
+    |y| < 2**30, so the two pick the same integer k unless y is within _TIE_BAND of a half. k / 10**nd is
+    then the double nearest k * 10**-nd, as round()'s decimal is. None (read as nan) and nan are empty;
+    those near a half, larger values and the infinite go to _r one by one."""
+    scale = 10.0 ** nd
+    y = np.array(values, dtype=np.float64) * scale
+    k = np.rint(y)
+    out = (k / scale).astype(object)  # Python floats
+    empty = np.isnan(y)
+    out[empty] = None  # None (read as nan) and nan: an empty cell either way
+    clear = (np.abs(np.abs(y - k) - 0.5) >= _TIE_BAND) & (np.abs(y) < _EXACT_BELOW)  # False for nan and inf
+    for i in np.flatnonzero(~(clear | empty)).tolist():
+        out[i] = _r(values[i], nd)
+    return out.tolist()
 
 
 class Telemetry:
     """Rows of `COLUMNS`, kept in memory and, with `path`, streamed to a CSV as they come
     (flushed every `flush_every` rows, so a flight that stops keeps what it logged). Every record
-    also goes to the sinks in `also` (each has `record(StepRecord)`: the MCAP flight log)."""
+    also goes to the sinks in `also` (each has `record(StepRecord)`: the MCAP flight log).
+
+    A record keeps its cells as read; they are rounded in bulk when the rows are read (`rows`,
+    `column`, `write_csv`) or written to the stream, to the same values as row_of's."""
 
     def __init__(self, path: Path | None = None, flush_every: int = 10, also=()) -> None:
         self.also = tuple(also)
-        self.rows: list[tuple] = []
+        self._rows: list[tuple] = []  # rounded
+        self._raw: list[list] = []  # recorded since, as read
+        self._written = 0  # rows streamed to the CSV
         self._file = self._csv = None
         self._flush_every = flush_every
         if path is not None:
@@ -203,15 +251,25 @@ class Telemetry:
             self._csv = csv.writer(self._file)
             self._csv.writerow(HEADER)
 
+    @property
+    def rows(self) -> list[tuple]:
+        if self._raw:
+            self._rows += _rounded_rows(self._raw)
+            self._raw = []
+        return self._rows
+
     def record(self, step: StepRecord) -> None:
-        row = row_of(step)
-        self.rows.append(row)
+        self._raw.append(_raw_row(step))
         for sink in self.also:
             sink.record(step)
-        if self._csv is not None:
-            self._csv.writerow(_cells(row))
-            if len(self.rows) % self._flush_every == 0:
-                self._file.flush()
+        if self._csv is not None and len(self._rows) + len(self._raw) - self._written >= self._flush_every:
+            self._stream()
+
+    def _stream(self) -> None:
+        rows = self.rows
+        self._csv.writerows(_cells(r) for r in rows[self._written:])
+        self._written = len(rows)
+        self._file.flush()
 
     def column(self, name: str) -> list:
         i = INDEX[name]
@@ -225,6 +283,7 @@ class Telemetry:
 
     def close(self) -> None:
         if self._file is not None:
+            self._stream()
             self._file.close()
             self._file = self._csv = None
 
