@@ -14,8 +14,8 @@ with the descent's loss added (the vehicle's measured descent and its accelerati
 deck_descent, the model the gust observer reads the push with). The yaw follows the deck's heading (skids
 along the deck; tagland.control.deck_yaw).
 
-Descent, on a fresh estimate only, at the full rate while the offset plus `gate_sigmas` position
-sigmas lies within r = gate_radius + gate_radius_per_m x h, none beyond 2 r. Verdicts:
+Descent (tagland.control.deck_rate), on a fresh estimate only, at the full rate while the offset plus
+`gate_sigmas` position sigmas lies within r = gate_radius + gate_radius_per_m x h, none beyond 2 r. Verdicts:
 - commit (final) near the final height (on the way down when calm; else the descent slows into it and waits
   there) once the deck
   centre lies inside the deck with `commit_margin_m` and within `commit_radius_m`, now and at the
@@ -55,6 +55,7 @@ from tagland.control.deck_confirm import BoardConfirm
 from tagland.control.deck_contact import contact_tip_share
 from tagland.control.deck_descent import descent_accel
 from tagland.control.deck_intercept import DeckIntercept, keep_pace_accel
+from tagland.control.deck_rate import DeckRate
 from tagland.control.deck_tracker import DeckTracker
 from tagland.control.deck_verdicts import DeckVerdicts
 from tagland.control.deck_yaw import DeckYaw
@@ -80,6 +81,7 @@ class DeckLaw:
         self.touchdown_tilt = TouchdownTilt(cfg.airframe)
         self.intercept = DeckIntercept(cfg, self.touchdown_tilt)
         self.verdict = DeckVerdicts(cfg)
+        self.rate = DeckRate(cfg)
         self.confirm = BoardConfirm(cfg.deck.board, cfg.deck.confirm_min_px, cfg.deck.confirm_misses)
         self.reset()
 
@@ -92,6 +94,7 @@ class DeckLaw:
         self.yaw.reset()
         self.intercept.reset()
         self.verdict.reset()
+        self.rate.reset()
         self.confirm.new_track()
         self._track_no = 0  # the estimator's track the confirmation counts for
         self._t = 0.0
@@ -105,7 +108,6 @@ class DeckLaw:
         self._int_t: float | None = None
         self._chasing = False  # searching along the deck's prediction
         self._commit: tuple[float, float] | None = None  # (t, downward speed) at the commit
-        self._stale_climb = False  # low over a deck no frame shows: climbing back to the balk height
         self._dropped: str | None = None  # why the last track was dropped (a decoy), until a new one starts
 
     # ---- inputs ----------------------------------------------------------------------------
@@ -265,31 +267,7 @@ class DeckLaw:
         return self.yaw.setpoint(g)
 
     def _rate(self, g: dict) -> float:
-        d, desc = self.config.deck, self.config.descent
-        if g["age"] > d.fresh_s:
-            return self._stale_rate(g)  # the deck is only predicted: hold the height (or climb, low)
-        self._stale_climb = False
-        r = g["r_ok"]
-        off = g["dist"] + d.gate_sigmas * g["sigma"]
-        gate = min(max((2.0 * r - off) / r, 0.0), 1.0)
-        rate = (d.fast_rate_m_s if g["h"] <= desc.fast_height_m else d.slow_rate_m_s) * gate
-        if g["need"] > g["limit"] and g["h"] <= d.decline_hold_m:
-            return 0.0  # the deck asks for more tilt than a touchdown allows: stay up
-        # slow down into the final height and wait there for a commit: stopping 1 m/s at once overshot 0.4 m,
-        # to 0.6 m above the deck; sunk below it (a downdraught), climb back
-        return min(rate, max(d.settle_per_s * (g["h"] - desc.final_height_m + d.settle_below_m), -d.settle_climb_m_s))
-
-    def _stale_rate(self, g: dict) -> float:
-        """The vertical rate on a stale estimate: hold the height, but once below the final height climb back to the
-        balk height at `settle_climb_m_s`: held at rate 0 at a 27-29 deg lean, the vehicle sank 0.53 -> 0.18 m in
-        2 s and the body met the deck (city tuning trial 13); higher up, the camera's footprint finds the board again."""
-        d = self.config.deck
-        if g["h"] < self.config.descent.final_height_m:
-            self._stale_climb = True
-        if self._stale_climb and g["h"] < d.balk_height_m:
-            return -d.settle_climb_m_s
-        self._stale_climb = False
-        return 0.0
+        return self.rate.track(g)
 
     def track(self, t: float, veh) -> Steer:
         g = self._g
@@ -347,7 +325,7 @@ class DeckLaw:
             return wait
         yaw = g["pose"].yaw
         pitch, roll = self._pursue(g, veh, self.config.deck.search_max_tilt_deg, yaw, integrate=False)  # coast
-        return Steer(pitch, roll, self._stale_rate(g), yaw)
+        return Steer(pitch, roll, self.rate.stale(g), yaw)
 
     def search(self, t: float, veh) -> Steer | None:
         pose = self.tracker.vehicle_now(t)
