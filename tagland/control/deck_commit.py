@@ -30,10 +30,17 @@ def commit_tilt_margin_deg(d: DeckLawConfig, wind_m_s2: float) -> float:
 def commit_reason(g: dict, veh, d: DeckLawConfig, tilt_limit_deg: float, gust_m_s2: float,
                   wind_m_s2: float = 0.0, lean_limit_deg: float | None = None) -> str | None:
     """Why the final approach may begin now, or None. `tilt_limit_deg`: the touchdown tilt in the direction keeping
-    pace leans; `lean_limit_deg`: the touchdown tilt in the direction the vehicle leans now (None: not judged)."""
+    pace leans, judged too at the steady wind's push (g["steady"]: that tilt and the limit in its direction);
+    `lean_limit_deg`: the touchdown tilt in the direction the vehicle leans now (None: not judged)."""
     margin = commit_tilt_margin_deg(d, wind_m_s2)
     if g["age"] > d.fresh_s or g["need"] > tilt_limit_deg - margin:
         return None  # stale, or (in wind) keeping pace leaves too little tilt to correct with before the limit
+    steady_need, steady_limit = g.get("steady", (0.0, math.inf))
+    if steady_need > steady_limit:
+        return None  # keeping pace at the steady wind's push needs more than the airframe touches down with: a lull
+        # let it commit (wind 9100's trial 11: 12 deg to spare at the push now, -0.2 at the steady wind's), the push
+        # came back in the final approach and the body hit the deck. Not with the in-wind margin: that refused lull
+        # commits that land as often as the ones that crashed (docs/RESULTS.md, the deck pilot's thirteenth round)
     tilt = tilt_deg(veh.roll, veh.pitch)
     if tilt - g["need"] > d.commit_max_tilt_deg:
         return None  # a gust (or a correction) leans it beyond what keeping pace needs: wait for a lull

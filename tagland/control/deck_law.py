@@ -21,7 +21,8 @@ Descent (tagland.control.deck_rate), on a fresh estimate only, at the full rate 
   centre lies inside the deck with `commit_margin_m` and within `commit_radius_m`, now and at the
   touchdown predicted from the relative velocity; the vehicle moves slowly relative to the deck,
   leans little beyond what keeping pace needs, no gust blows beyond the steady wind, and the tilt
-  needed to keep pace is one the airframe can touch down with (tagland.control.airframe);
+  needed to keep pace (at the push now and at the steady wind's: a lull ends) is one the airframe can touch
+  down with (tagland.control.airframe);
 - go around from the final approach (above `go_around_final_min_m`) when the predicted touchdown
   drifts off or the deck slides under the vehicle faster than `final_abort_rel_speed_m_s`; below it,
   down to `contact_check_min_m`, balk when the skids would meet the deck, or slide on to rest, too
@@ -175,10 +176,14 @@ class DeckLaw:
         nn, ne = keep_pace_accel(self.drag.k, (vdn, vde), self._push(), est.accel_ne)
         need = tilt_deg_for_accel(math.hypot(nn, ne))
         limit = self.touchdown_tilt.limit_deg(*ned_to_heading(nn, ne, pose.yaw))  # the body's corners meet it first
+        # and at the steady wind's push (the drag fit's): in a lull the push now is below it, and comes back
+        sn, se = keep_pace_accel(self.drag.k, (vdn, vde), self.drag.b[:2], est.accel_ne)
+        steady = (tilt_deg_for_accel(math.hypot(sn, se)),
+                  self.touchdown_tilt.limit_deg(*ned_to_heading(sn, se, pose.yaw)))
         d = c.deck
         r_ok = d.gate_radius_m + d.gate_radius_per_m * max(h, 0.0)
         return dict(est=est, pose=pose, e=(en, ee), v_rel=(rn, re), h=h, sigma=sigma, age=age, need=need,
-                    need_ne=(nn, ne), limit=limit, r_ok=r_ok, dist=math.hypot(en, ee))
+                    need_ne=(nn, ne), limit=limit, steady=steady, r_ok=r_ok, dist=math.hypot(en, ee))
 
     # ---- verdicts --------------------------------------------------------------------------
 

@@ -132,3 +132,30 @@ def test_no_commit_while_leaning_past_the_touchdown_tilt_in_the_leans_direction(
     assert law._commit_reason(_g(need=need), _veh(roll_deg=-21.0, pitch_deg=-15.5)) is None
     assert law._commit_reason(_g(need=need), _veh(pitch_deg=-26.0)) is not None
     assert law._commit_reason(_g(need=need), _veh(roll_deg=-15.0, pitch_deg=-11.0)) is not None  # 18.5 deg: within
+
+
+def test_no_commit_in_a_lull_when_keeping_pace_at_the_steady_wind_needs_more_than_the_touchdown_tilt():
+    # wind 9100, trial 11: committed while the push now left 12 deg below the touchdown tilt and the steady wind's
+    # push -0.2 deg; the push came back in the final approach and the body hit the deck
+    law = _law()
+    law.drag.b = (4.3, 0.0)
+    lull = _g(need=16.0)
+    assert law._commit_reason(lull, _veh(pitch_deg=-16.0)) is not None  # the push now alone allows it
+    lull["steady"] = (27.5, 27.0)
+    assert law._commit_reason(lull, _veh(pitch_deg=-16.0)) is None
+    lull["steady"] = (26.5, 27.0)  # within the touchdown tilt: committed, the in-wind margin is the push now's only
+    assert law._commit_reason(lull, _veh(pitch_deg=-16.0)) is not None
+
+
+def test_the_geometry_judges_keeping_pace_at_the_steady_wind_too():
+    law = _law()
+    law.drag.b = (3.0, 0.0)
+    t = 0.0
+    est = SimpleNamespace(position_ned=np.array([0.0, 0.0, 0.0]), velocity_ne=(0.0, 0.0), accel_ne=(0.0, 0.0),
+                          position_sigma_m=0.05, heading_rad=0.0, turn_rate_rad_s=0.0)
+    pose = SimpleNamespace(position_ned=np.array([0.0, 0.0, -5.0]), velocity_ned=np.zeros(3), yaw=0.0)
+    law.tracker.estimate = lambda t: est
+    law.tracker.vehicle_now = lambda t: pose
+    need, limit = law._geometry(t)["steady"]
+    assert need == pytest.approx(math.degrees(math.atan(3.0 / 9.81)), abs=0.2)
+    assert limit == pytest.approx(law.touchdown_tilt.limit_deg(3.0, 0.0))
