@@ -275,6 +275,10 @@ class DeckLawConfig(StrictModel):
     search_floor_m: float = Field(5.0, gt=0.5, le=100.0, description="... down to this, m (a 0.5 m tag is ~20 px "
                                   "from 5 m at the default camera, seen through 3 px of blur from 6 m and not from "
                                   "7 m: docs/RESULTS.md, speed's ninth round; never below where the search began).")
+    search_min_tag_px: float = Field(12.0, ge=4.0, le=200.0, description="The search flies no higher than where the "
+                                     "board's largest tag is this wide, px (0.5 m at the default camera: 8.6 m; AprilTag "
+                                     "finds it in 92-100 % of frames through a 2 px blur up to 9 m above the deck and "
+                                     "in 54-79 % from 9.5 m: docs/RESULTS.md, stop 27).")
     search_max_tilt_deg: float = Field(35.0, gt=0.0, lt=60.0, description="Tilt limit while searching or homing "
                                      "(hovering in 5 m/s of wind and a gust takes ~30 deg).")
     hint_sigma_m: float = Field(3.0, gt=0.0, le=100.0, description="Position sigma of a rover's GNSS hint, m (at "

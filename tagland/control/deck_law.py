@@ -341,7 +341,8 @@ class DeckLaw:
         if (wait := self._wait(g, veh)) is not None:
             return wait
         moving = (0.0, 0.0)  # the target's velocity: a deck predicted or reported on the move is met, not trailed
-        alt = self.search_pattern.altitude_m(base := c.mission.takeoff_altitude_m)  # lower while nothing is found
+        base = self.search_pattern.ceiling_m(c.mission.takeoff_altitude_m, self._focal)  # where it can see the tag
+        alt = self.search_pattern.altitude_m(base)  # lower while nothing is found
         chase = None
         hinted = g is not None and self.tracker.hint_age(t) <= c.deck.hint_fresh_s
         # the chase only when no fresh hint wins: its target is where the square starts if the chase finds nothing

@@ -10,6 +10,9 @@ from 7 m), so each `search_descend_after_s` of pattern flight multiplies the alt
 (the tag ~18 % wider in pixels at each step, the same ratio from any height), down to `search_floor_m` (never
 below where the search began), and the legs are laid out again at the new footprint's spacing. It never climbs
 back within a flight: what hid the board (blur, haze, a dim scene) does not go away.
+The search never starts higher than where the board's largest tag is `search_min_tag_px` wide (`ceiling_m`): from a
+12 m take-off the 0.5 m tag is ~9 px, below what AprilTag finds even in a sharp frame, so the pattern would fly a
+step or two of its legs blind before it stepped down to where it can see.
 `steer_to` flies to a point at the search altitude: the velocity towards it (bounded by
 `search_speed_m_s`), plus the point's own velocity when it moves (a rover reporting its GNSS fix: flying
 to where it is, not with it, never caught a 5 m/s car), fed forward through the drag fit, the velocity
@@ -26,12 +29,14 @@ from tagland.config.pilot import PilotConfig
 from tagland.control.laws import Steer
 from tagland.control.planar import bounded_accel, clamp_norm, tilt_deg_of_accel
 from tagland.frames import ned_to_heading
+from tagland.vision.camera import DEFAULT_HFOV_RAD, DEFAULT_WIDTH
 
 _REACHED_M = 2.0
 _K_POS = 0.6  # 1/s: velocity asked per metre to go
 _K_VEL = 1.5  # m/s^2 per m/s of velocity error
 _K_ALT = 0.8  # downward m/s per metre above the search altitude
 _DIRS = ((1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0))  # north, east, south, west
+DEFAULT_FOCAL_PX = (DEFAULT_WIDTH / 2) / math.tan(DEFAULT_HFOV_RAD / 2)  # until a frame tells the focal length
 _GAP_S = 0.5  # a longer gap between two pattern steps was time spent on something else (tracking, a chase)
 
 
@@ -55,6 +60,15 @@ class SearchPattern:
             return base_m
         return max(base_m * d.search_descend_ratio ** self._steps, min(d.search_floor_m, base_m))
 
+    def ceiling_m(self, takeoff_m: float, focal_px: float | None) -> float:
+        """The search's base altitude: `takeoff_m`, but no higher than where the board's largest tag is
+        `search_min_tag_px` wide (focal_px: the camera's focal length, px; None: the default camera's), m.
+        Measured from the ground, not the deck (the deck's height is not known here), so a little low: safe."""
+        d = self.cfg.deck
+        f = focal_px if focal_px else DEFAULT_FOCAL_PX
+        top = f * max(t.size_m for t in d.board.tags) / d.search_min_tag_px
+        return min(takeoff_m, top) if math.isfinite(takeoff_m) else takeoff_m
+
     def restart(self, centre_ne) -> None:
         """The next pattern starts at centre_ne (world NE), or where the vehicle is when it starts (None)."""
         self._centre = None if centre_ne is None else np.array(centre_ne, dtype=float)[:2]
@@ -63,7 +77,7 @@ class SearchPattern:
     @staticmethod
     def footprint_half_m(altitude_m: float, focal_px: float | None, size: tuple[int, int]) -> float:
         """Half the short side of the camera's footprint on the ground from altitude_m, m."""
-        f = focal_px if focal_px else 205.46  # the default camera
+        f = focal_px if focal_px else DEFAULT_FOCAL_PX
         return altitude_m * 0.5 * min(size) / f  # the altitude x tan of the half field of view
 
     def spacing_m(self, altitude_m: float, focal_px: float | None, size: tuple[int, int]) -> float:

@@ -90,3 +90,33 @@ def test_the_search_altitude_stays_between_its_floor_and_where_it_began_for_any_
         assert p.shape == (2,) and np.all(np.isfinite(p))
         alt = pattern.altitude_m(base)
         assert min(cfg.deck.search_floor_m, base) - 1e-9 <= alt <= base
+
+
+def test_the_search_starts_no_higher_than_where_the_largest_tag_is_its_minimum_width():
+    cfg = pilot_config("deck", None, None)
+    pattern = SearchPattern(cfg)
+    big = max(t.size_m for t in cfg.deck.board.tags)
+    top = 205.46 * big / cfg.deck.search_min_tag_px  # 8.56 m for the 0.5 m tag at 12 px
+    assert math.isclose(pattern.ceiling_m(12.0, 205.46), top)
+    assert pattern.ceiling_m(8.0, 205.46) == 8.0  # the paper's 8 m take-off is below it: unchanged
+    assert math.isclose(pattern.ceiling_m(12.0, 2 * 205.46), min(12.0, 2 * top))  # a longer lens sees from higher
+    assert math.isclose(pattern.ceiling_m(12.0, None), 205.4696 * big / cfg.deck.search_min_tag_px, rel_tol=1e-4)
+    bigger = pilot_config("deck", None, {"deck": {"board": {"width_m": 2.0, "tags": [{"id": 0, "size_m": 1.0, "center": [0, 0]}]}}})
+    assert math.isclose(SearchPattern(bigger).ceiling_m(30.0, 205.46), 205.46 / cfg.deck.search_min_tag_px)
+
+
+def test_the_deck_law_searches_from_a_high_takeoff_at_the_ceiling_not_the_takeoff_altitude():
+    from tagland.control.deck_law import DeckLaw
+    from tagland.types import FlightMode, Observation, VehicleState
+
+    cfg = pilot_config("deck", None, {"mission": {"takeoff_altitude_m": 12.0}})
+    law = DeckLaw(cfg)
+    veh = VehicleState(roll=0.0, pitch=0.0, yaw=0.0, velocity_ned=(0.0, 0.0, 0.0), altitude_m=12.0, armed=True,
+                       landed=False, mode=FlightMode.OFFBOARD, position_ned=(0.0, 0.0, -12.0), time_s=50.0)
+    law.observe(Observation(vehicle=veh, capture_time=50.0), 50.0, SimpleNamespace(vn=0.0, ve=0.0, roll=0.0,
+                pitch=0.0, yaw=0.0), None, None)
+    steer = law.search(50.0, SimpleNamespace(altitude_m=12.0, vn=0.0, ve=0.0))
+    assert steer is not None and steer.rate_m_s > 0.5  # down, towards the ceiling (positive: descending)
+    ceiling = law.search_pattern.ceiling_m(12.0, None)
+    at = law.search(50.1, SimpleNamespace(altitude_m=ceiling, vn=0.0, ve=0.0))
+    assert abs(at.rate_m_s) < 1e-9  # at the ceiling: held there
