@@ -268,8 +268,10 @@ class DeckLawConfig(StrictModel):
     search_speed_m_s: float = Field(4.0, gt=0.0, le=20.0, description="Search ground speed, m/s.")
     search_overlap: float = Field(0.8, gt=0.0, le=1.0, description="Leg spacing = this x the camera footprint's "
                                   "short side at the search altitude.")
-    search_descend_after_s: float = Field(15.0, gt=0.0, le=3600.0, description="Each this long of pattern flight "
-                                          "without a sighting, the search altitude steps down, s.")
+    search_descend_after_s: float = Field(30.0, gt=0.0, le=3600.0, description="Each this long of pattern flight "
+                                          "without a sighting, the search altitude steps down, s (15 s until stop "
+                                          "27: each step shrinks the footprint's area to 0.72, and a rover that "
+                                          "moves slipped through; docs/RESULTS.md, stop 27).")
     search_descend_ratio: float = Field(0.85, gt=0.0, le=1.0, description="... multiplied by this (1: never; the "
                                         "tag 18 % wider in pixels per step).")
     search_floor_m: float = Field(5.0, gt=0.5, le=100.0, description="... down to this, m (a 0.5 m tag is ~20 px "
