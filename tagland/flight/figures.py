@@ -19,10 +19,9 @@ DPI = 110
 
 
 def write_figures(telem, out: Path, summary: dict) -> list[Path]:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    # Figures on their own Agg canvases, without pyplot: nothing global (no backend switch, no figure manager)
+    # and nothing to close. matplotlib is imported here, after the flight, not with this module.
+    from matplotlib.figure import Figure
 
     def col(name):
         return [float("nan") if v is None else v for v in telem.column(name)]
@@ -35,7 +34,8 @@ def write_figures(telem, out: Path, summary: dict) -> list[Path]:
              else f"{summary['outcome']}  (autopilot's estimate)")
     paths = []
 
-    fig, ax = plt.subplots(figsize=(6, 6), dpi=DPI)
+    fig = Figure(figsize=(6, 6), dpi=DPI)
+    ax = fig.subplots()
     if truth:
         ax.plot(col("rover_e"), col("rover_n"), color="tab:orange", label="rover (board centre)")
     ax.plot(e, n, color="tab:blue", label="vehicle")
@@ -53,9 +53,10 @@ def write_figures(telem, out: Path, summary: dict) -> list[Path]:
     ax.grid(True, alpha=0.3)
     ax.legend(loc="best", fontsize=8)
     ax.set_title(f"Fig. 9 - plan view\n{title}", fontsize=9)
-    paths.append(_save(fig, out / "fig9_plan.png", plt))
+    paths.append(_save(fig, out / "fig9_plan.png"))
 
-    fig, ax = plt.subplots(figsize=(8, 4), dpi=DPI)
+    fig = Figure(figsize=(8, 4), dpi=DPI)
+    ax = fig.subplots()
     ax.plot(t, [-x for x in d], label="vehicle height (m)")
     if truth:
         ax.plot(t, [-x for x in col("deck_down")], "--", label="deck top (m)")
@@ -69,9 +70,10 @@ def write_figures(telem, out: Path, summary: dict) -> list[Path]:
     ax.grid(True, alpha=0.3)
     ax.legend(loc="best", fontsize=8)
     ax.set_title(f"Fig. 10 - height vs time\n{title}", fontsize=9)
-    paths.append(_save(fig, out / "fig10_height.png", plt))
+    paths.append(_save(fig, out / "fig10_height.png"))
 
-    fig, axs = plt.subplots(2, 1, figsize=(8, 5), sharex=True, dpi=DPI)
+    fig = Figure(figsize=(8, 5), dpi=DPI)
+    axs = fig.subplots(2, 1, sharex=True)
     for ax, name in zip(axs, ("roll", "pitch")):
         ax.plot(t, col(f"{own}{name}_deg"), label=f"{name} measured")
         ax.plot(t, col(f"sp_{name}_deg"), "--", label=f"{name} commanded (offboard)")
@@ -81,7 +83,7 @@ def write_figures(telem, out: Path, summary: dict) -> list[Path]:
         ax.legend(loc="best", fontsize=8)
     axs[-1].set_xlabel("time (s)")
     axs[0].set_title(f"Fig. 11 - roll and pitch vs time\n{title}", fontsize=9)
-    paths.append(_save(fig, out / "fig11_attitude.png", plt))
+    paths.append(_save(fig, out / "fig11_attitude.png"))
     return paths
 
 
@@ -90,8 +92,13 @@ def _mark_first_detection(ax, summary) -> None:
         ax.axvline(summary["first_detection_s"], color="gray", lw=0.8, ls=":")
 
 
-def _save(fig, path: Path, plt) -> Path:
-    fig.tight_layout()
+def _save(fig, path: Path) -> Path:
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.layout_engine import TightLayoutEngine
+
+    FigureCanvasAgg(fig)  # the figure's canvas from now on: the layout's renderer is the one that draws
+    # Figure.tight_layout would leave a placeholder layout engine behind, for which savefig draws the whole
+    # figure once more (without rendering) before the real draw: the layout is run once here instead.
+    TightLayoutEngine().execute(fig)
     fig.savefig(path, dpi=DPI)
-    plt.close(fig)
     return path
