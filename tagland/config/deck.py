@@ -173,6 +173,9 @@ class DeckLawConfig(StrictModel):
                                              "over a skid and off the deck's side in gusts), m/s.")
     final_correction_tilt_deg: float = Field(8.0, ge=0.0, le=60.0, description="Committed, the tilt is clamped to "
                                              "what keeping pace needs plus this (never past the touchdown tilt), deg.")
+    final_correction_fade_m: float = Field(0.3, ge=0.0, le=5.0, description="Committed, the offset's closing "
+                                           "(the proportional and integral terms) fades out over this last height "
+                                           "above the skids' contact, the damping stays, m (0: never).")
     commit_wait_s: float = Field(4.0, gt=0.0, le=60.0, description="Below the final height without a commit this "
                                  "long: go around, s.")
     go_around_below_m: float = Field(3.0, gt=0.0, le=50.0, description="Go-arounds are judged below this height, m.")

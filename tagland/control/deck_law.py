@@ -232,9 +232,10 @@ class DeckLaw:
         return heading_to_ned(c.ki_per_s3 * ia, c.ki_per_s3 * ix, est.heading_rad)
 
     def _pursue(self, g: dict, veh, max_tilt_deg: float, yaw: float, integrate: bool = True,
-                touchdown: TouchdownTilt | None = None) -> tuple[float, float]:
+                touchdown: TouchdownTilt | None = None, close_share: float = 1.0) -> tuple[float, float]:
         """(pitch_deg, roll_deg) that follows the deck, in the heading frame of the yaw setpoint `yaw` sent with it;
-        with `touchdown`, never leaning more than the airframe touches down with in the lean's direction."""
+        with `touchdown`, never leaning more than the airframe touches down with in the lean's direction; the offset's
+        terms (proportional, integral) scaled by `close_share`."""
         c = self.config.deck
         est = g["est"]
         i_n, i_e = self._integrate(g, self._t) if integrate else (0.0, 0.0)
@@ -246,6 +247,7 @@ class DeckLaw:
         k = self.drag.k
         kp = gain_schedule(c, g["h"])
         pn, pe = clamp_norm(kp * g["e"][0], kp * g["e"][1], c.p_max_m_s2)
+        pn, pe, i_n, i_e = pn * close_share, pe * close_share, i_n * close_share, i_e * close_share
         bn, be = self._push()
         a_n = k * vdn + bn + an + pn + c.kd_per_s * g["v_rel"][0] + i_n
         a_e = k * vde + be + ae + pe + c.kd_per_s * g["v_rel"][1] + i_e
@@ -296,9 +298,13 @@ class DeckLaw:
         # skid meeting the deck at a steep lean tips it
         d, rate = self.config.deck, self._final_rate(t)
         need = tilt_deg_for_accel(math.hypot(*descent_accel(*g["need_ne"], *self._descent())))
+        # the offset's closing fades out over the last decimetres, the damping stays: closing a 0.18 m offset at
+        # 29 deg where keeping pace needed 20, the body met a deck the sea had rolled and pitched (ship 9200, trial 38)
+        fade = d.final_correction_fade_m
+        share = 1.0 if fade <= 0.0 else min(max((g["h"] - self.verdict.contact_h) / fade, 0.0), 1.0)
         lim = min(self.config.grid.max_tilt_deg, need + d.final_correction_tilt_deg)
         yaw = self._yaw(g)
-        pitch, roll = self._pursue(g, veh, lim, yaw, touchdown=self.touchdown_tilt)
+        pitch, roll = self._pursue(g, veh, lim, yaw, touchdown=self.touchdown_tilt, close_share=share)
         return Steer(pitch, roll, rate, yaw)
 
     def _final_rate(self, t: float) -> float:

@@ -109,3 +109,23 @@ def test_the_offset_is_integrated_only_close_to_the_deck_centre():
     for k in range(20, 40):
         law._integrate(near, 0.1 * k)
     assert law._integral[0] > 0.0 and law._integral[1] == 0.0
+
+
+def test_the_final_approachs_closing_fades_out_over_the_last_decimetres_and_its_damping_stays():
+    # ship 9200, trial 38: closing a 0.18 m offset at 29 deg where keeping pace needed 20, the body met a deck the sea
+    # had rolled and pitched. Low, the offset is no longer closed; a slide over the deck is still braked
+    law = DeckLaw(pilot_config("deck", None, None))
+    d, contact = law.config.deck, law.verdict.contact_h
+    veh = SimpleNamespace(roll=0.0, pitch=0.0, yaw=0.0, vz=0.5)
+    law.entered(State.FINAL, State.TRACK, veh, 0.0)
+
+    def tilt_at(h, e=(0.3, 0.0), v_rel=(0.0, 0.0)):
+        law._g = _moving_geometry(h, e=e, v_rel=v_rel) | dict(need_ne=(0.0, 0.0))  # nothing to keep pace with
+        s = law.final(0.1, veh, 0.0, h)
+        return math.hypot(s.pitch_deg, s.roll_deg)
+
+    high, mid = tilt_at(contact + d.final_correction_fade_m + 0.1), tilt_at(contact + 0.5 * d.final_correction_fade_m)
+    assert high > 3.0 and mid == pytest.approx(0.5 * high, rel=0.15)
+    assert tilt_at(contact) == pytest.approx(0.0, abs=0.1)
+    braked = math.degrees(math.atan(d.kd_per_s * 0.3 / 9.81))
+    assert tilt_at(contact, e=(0.0, 0.0), v_rel=(0.3, 0.0)) == pytest.approx(braked, abs=0.3)
