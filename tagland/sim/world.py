@@ -24,15 +24,12 @@ Frames: world NED and body FRD outside this module; MuJoCo works in NWU / FLU in
 
 from __future__ import annotations
 
-import functools
 import math
-from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 
-from tagland.errors import UserError
-from tagland.frames import R_to_euler, ned_to_heading
+from tagland.frames import R_to_euler
 from tagland.sim.flight_controller import RATE_HZ, FlightController, Kinematics
 from tagland.sim.px4_params import FlightControllerParams
 from tagland.sim import kernels, mujoco_native
@@ -42,89 +39,16 @@ from tagland.sim.deck_motion import DeckAttitude, deck_motion_from_scenario
 from tagland.sim.mjcf import DECK_TOP_M, build_mjcf
 from tagland.sim.rover import RoverState
 from tagland.sim.rover_paths import path_from_scenario
+from tagland.sim.shared_renderer import renderer_for_seed
+from tagland.sim.takeoff_clearance import check_takeoff_clearance
+from tagland.sim.truth import Truth  # what truth() returns (importers of world's Truth keep working)
 from tagland.sim.wind import Wind
 
 _S = np.array([1.0, -1.0, -1.0])  # NWU <-> NED and FLU <-> FRD are both diag(1, -1, -1)
 _S6 = np.concatenate([_S, _S])  # a free joint's (linear, angular) velocity
 
 
-MIN_START_CLEARANCE_M = 2.0  # the board's half length plus the vehicle's half span
-# PX4's take-off climbs at MPC_TKO_SPEED (1.5 m/s): 1 s after arming the skids are ~0.7 m above
-# the 0.4 m deck (a line flight's telemetry: the body's d from -0.22 m at rest to -1.34 m at 1 s).
-# A rover that comes closer than the clearance before then runs the vehicle over on the ground
-# (a 10 m/s line from 5 m: 'tipped over' at 0.55 s), which no pilot can help.
-TAKEOFF_CLEAR_S = 1.0
-GROUND_PATTERNS = 16  # the seed picks one of this many ground textures (built once per process)
 _NO_CONTACT = (False, False, False)
-
-
-def _check_takeoff_clearance(path, start_north: float, start_east: float) -> None:
-    """One-line UserError if the deck is within MIN_START_CLEARANCE_M of the take-off point at the
-    start or before the take-off has lifted the vehicle clear of it (TAKEOFF_CLEAR_S)."""
-    for k in range(int(round(TAKEOFF_CLEAR_S / 0.02)) + 1):
-        t = 0.02 * k
-        r = path.state(t)
-        gap = math.hypot(r.north - start_north, r.east - start_east)
-        if gap >= MIN_START_CLEARANCE_M:
-            continue
-        if k == 0:
-            raise UserError(f"scenario: the rover starts {gap:.1f} m from the vehicle (needs >= {MIN_START_CLEARANCE_M:g} m: "
-                            "the board is 3 m long); move the path or the start")
-        raise UserError(f"scenario: the rover comes within {gap:.2f} m of the take-off point {t:.2f} s after the start, "
-                        f"before the take-off clears the deck (needs >= {MIN_START_CLEARANCE_M:g} m for the first "
-                        f"{TAKEOFF_CLEAR_S:g} s); start the rover farther away (rover_radius, rover_phase_deg) or the vehicle elsewhere")
-
-
-@functools.lru_cache(maxsize=GROUND_PATTERNS)
-def _renderer(ground_seed: int):
-    """Planar renderer of the default camera and board; building its ground texture takes ~0.5 s,
-    so a process running many flights (Monte Carlo) reuses it: one for each ground pattern (~13 MB
-    each; with fewer, a batch's consecutive seeds rebuilt one every trial). Rendering is stateless."""
-    from tagland.sim.render import PlanarRenderer
-    from tagland.vision.board import default_board
-    from tagland.vision.camera import default_camera
-
-    return PlanarRenderer(default_camera(), default_board(), ground_seed=ground_seed)
-
-
-@dataclass(frozen=True)
-class Truth:
-    t: float
-    pos_ned: np.ndarray  # vehicle base_link origin
-    vel_ned: np.ndarray
-    R_ned_frd: np.ndarray
-    euler: tuple[float, float, float]  # roll, pitch, yaw, rad
-    omega_frd: np.ndarray
-    rover: RoverState
-    deck_down: float  # NED down of the board's top centre (negative: above ground; heave included)
-    gear_on_deck: bool
-    gear_on_ground: bool
-    body_contact: bool  # the body box (not the gear) touches something
-    motor_w: np.ndarray  # rotor speeds, rad/s
-    wind_ned: np.ndarray
-    deck: DeckAttitude  # heave (up), roll and pitch of the deck on the rover
-    # NED down velocity at the start of the last physics step: on the step that makes first contact
-    # it is the approach speed (MuJoCo's solver has absorbed the impact by the step's end, by an amount
-    # that depends on the step size), so the touchdown speed is judged on it.
-    approach_vel_down: float = 0.0
-    diverged: str | None = None  # set when the physics went NaN/inf (SimWorld.diverged)
-
-    @property
-    def tilt_deg(self) -> float:
-        return math.degrees(math.acos(max(-1.0, min(1.0, self.R_ned_frd[2, 2]))))
-
-    @property
-    def height_above_deck(self) -> float:
-        return self.deck_down - self.pos_ned[2]
-
-    def offset_in_deck_frame(self) -> tuple[float, float]:
-        """Vehicle position relative to the board centre, in the deck frame (x forward, y right), m."""
-        return self._deck_offset
-
-    @functools.cached_property
-    def _deck_offset(self) -> tuple[float, float]:  # read by two telemetry columns and the judge
-        n, e = self.pos_ned[:2].tolist()
-        return ned_to_heading(n - self.rover.north, e - self.rover.east, self.rover.yaw)
 
 
 class SimWorld:
@@ -156,7 +80,7 @@ class SimWorld:
         self._ground = m.geom("ground").id
         self.path = path_from_scenario(scenario)
         self.deck_motion = deck_motion_from_scenario(scenario)
-        _check_takeoff_clearance(self.path, scenario.start_north, scenario.start_east)
+        check_takeoff_clearance(self.path, scenario.start_north, scenario.start_east)
         self.wind = Wind(scenario.wind, scenario.wind_direction_deg, scenario.gust, scenario.seed)
         self._wind_ned = self.wind.step(0.0)
         self._gusty = bool(self.wind.sigma[0] > 0.0)  # Wind.step draws gusts only then
@@ -403,7 +327,7 @@ class SimWorld:
         if self._renderer is None:
             from tagland.sim.decoys import place_decoys
 
-            self._renderer = _renderer(self.scenario.seed % GROUND_PATTERNS)
+            self._renderer = renderer_for_seed(self.scenario.seed)
             self.camera, self.board = self._renderer.camera, self._renderer.board
             self.decoys = place_decoys(self.scenario, self.path, self.board)
 
