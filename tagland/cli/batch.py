@@ -90,8 +90,8 @@ def batch(
         counts["ok"] = sum(1 for r in prior if r.get("outcome") == metrics.SUCCESS)
         bar = _Progress(len(all_trials), done_before, counts, enabled=progress)
 
-        def on_result(trial, summary, error, wall):
-            row = store.make_row(trial, summary, error, plan)
+        def on_result(trial, summary, error, wall, worker):
+            row = store.make_row(trial, summary, error, plan, worker)
             if st.append(row):
                 counts["n"] += 1
                 counts["ok"] += row["outcome"] == metrics.SUCCESS

@@ -19,6 +19,7 @@ import multiprocessing
 import os
 import re
 import signal
+import socket
 import threading
 import time
 from collections import deque
@@ -30,8 +31,8 @@ from tagland.errors import UserError
 from tagland.experiments.plan import Trial
 
 TrialFn = Callable[[dict[str, Any]], dict[str, Any]]
-# (trial, summary or None, error message or None, wall seconds)
-Result = tuple[Trial, "dict[str, Any] | None", "str | None", float]
+# (trial, summary or None, error message or None, wall seconds, worker_name() of the process that ran it)
+Result = tuple[Trial, "dict[str, Any] | None", "str | None", float, str]
 
 SCHEDULER_RE = re.compile(r"^(tcp|tls|inproc)://[^\s/]+$")
 
@@ -45,16 +46,22 @@ def simulate_trial(scenario: dict[str, Any]) -> dict[str, Any]:
     return simulate(validate(ScenarioConfig, scenario, "trial scenario"), None, video=False)
 
 
+def worker_name() -> str:
+    """HOST:PID of this process: which machine and process flew a trial (trials.csv's worker column), so the
+    trials of one worker that fail or run slow point at the machine to look at."""
+    return f"{socket.gethostname()}:{os.getpid()}"
+
+
 def run_chunk(trial_fn: TrialFn, chunk: list[Trial]) -> list[Result]:
     """Worker side: run the trials of one task in order; an exception becomes that trial's error."""
-    out = []
+    out, worker = [], worker_name()
     for trial in chunk:
         t0 = time.perf_counter()
         try:
             summary, error = trial_fn(dict(trial.scenario)), None
         except Exception as exc:  # a bug in the trial, not in the batch: record it and go on
             summary, error = None, " ".join(f"{type(exc).__name__}: {exc}".split())[:500]
-        out.append((trial, summary, error, time.perf_counter() - t0))
+        out.append((trial, summary, error, time.perf_counter() - t0, worker))
     return out
 
 
@@ -216,10 +223,11 @@ def run_trials(
     trials: list[Trial],
     trial_fn: TrialFn,
     pool: LocalPool | DaskPool,
-    on_result: Callable[[Trial, "dict[str, Any] | None", "str | None", float], None],
+    on_result: Callable[[Trial, "dict[str, Any] | None", "str | None", float, str], None],
     sizer: ChunkSizer | None = None,
 ) -> RunStats:
-    """Run every trial once; call `on_result` in the calling thread as each task's trials come back."""
+    """Run every trial once; call `on_result(trial, summary, error, wall, worker)` in the calling thread as each
+    task's trials come back."""
     sizer = sizer or ChunkSizer()
     stats = RunStats()
     pending: deque[tuple[Trial, int]] = deque((t, 0) for t in trials)
@@ -237,10 +245,10 @@ def run_trials(
                 else:
                     stats.lost.append(trial.trial_id)
             return
-        for trial, summary, error, wall in results:
+        for trial, summary, error, wall, worker in results:
             sizer.observe(wall)
             stats.finished += 1
-            on_result(trial, summary, error, wall)
+            on_result(trial, summary, error, wall, worker)
 
     try:
         while pending or inflight or retry:

@@ -5,6 +5,10 @@ rerun skips them), repairs what a kill or an edit damaged (a line cut short, a c
 header: see `trials_file`; those trials run again), and refuses an OUT that holds a
 different batch (OUT/batch.json keeps the plan's fingerprint) or that another batch is writing
 (an flock on OUT/.lock). A trial id is never written twice.
+
+Its columns (`columns_for`): trial_id, arm, index, seed, the plan's varied keys as each trial flew them,
+RESULT_COLUMNS (copies of the summary's fields), worker (WORKER), error, and summary (the whole summary as JSON).
+A directory begun before the worker column keeps its own columns when resumed (`legacy_columns`).
 """
 
 from __future__ import annotations
@@ -41,6 +45,9 @@ RESULT_COLUMNS = [
     "wall_time_s",
     "real_time_factor",
 ]
+# HOST:PID of the process that flew the trial (execution.worker_name): on a cluster, the machine to look at when one
+# worker's trials fail or run slow. Not part of the simulator's summary.
+WORKER = "worker"
 COPIES = ("seed", *RESULT_COLUMNS)  # columns that repeat the summary's values (checked when read back)
 ERROR_OUTCOME = "error"  # the trial function raised: a bug, recorded (and counted a failure), not retried
 
@@ -57,7 +64,12 @@ def code_digest() -> str:
 
 
 def columns_for(plan: Plan) -> list[str]:
-    return ["trial_id", "arm", "index", "seed", *plan.varied_keys, *RESULT_COLUMNS, "error", "summary"]
+    return ["trial_id", "arm", "index", "seed", *plan.varied_keys, *RESULT_COLUMNS, WORKER, "error", "summary"]
+
+
+def legacy_columns(plan: Plan) -> list[str]:
+    """The columns of a batch directory begun before the worker column was added (its batch.json lists them)."""
+    return [c for c in columns_for(plan) if c != WORKER]
 
 
 def _jsonable(value: Any) -> Any:
@@ -75,7 +87,8 @@ def _jsonable(value: Any) -> Any:
     return str(value)
 
 
-def make_row(trial: Trial, summary: dict[str, Any] | None, error: str | None, plan: Plan) -> dict[str, Any]:
+def make_row(trial: Trial, summary: dict[str, Any] | None, error: str | None, plan: Plan,
+             worker: str | None = None) -> dict[str, Any]:
     summary = _jsonable(summary or {})
     row: dict[str, Any] = {"trial_id": trial.trial_id, "arm": trial.arm, "index": trial.index, "seed": trial.scenario["seed"]}
     for key in plan.varied_keys:
@@ -84,6 +97,7 @@ def make_row(trial: Trial, summary: dict[str, Any] | None, error: str | None, pl
         row[key] = summary.get(key)
     if error is not None:
         row["outcome"] = ERROR_OUTCOME
+    row[WORKER] = worker
     row["error"] = error
     row["summary"] = json.dumps(summary, sort_keys=True)
     return row
@@ -189,7 +203,9 @@ class TrialStore:
                 theirs = json.loads(path.read_text(encoding="utf-8"))
             except (OSError, ValueError):
                 raise UserError(f"{path}: unreadable; not a tagland batch directory?") from None
-            if theirs.get("fingerprint") != mine["fingerprint"] or theirs.get("columns") != mine["columns"]:
+            if theirs.get("columns") == legacy_columns(self.plan):
+                self.columns = theirs["columns"]  # begun before the worker column: its rows go on without one
+            if theirs.get("fingerprint") != mine["fingerprint"] or theirs.get("columns") != self.columns:
                 raise UserError(
                     f"{self.out}: holds a different batch (scenario, --vary, --compare or --seed differ); "
                     "use a new --out, or the same flags to resume"

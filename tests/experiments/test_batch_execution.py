@@ -11,7 +11,7 @@ from tagland.experiments.plan import build_plan
 def _run(trials, fn, workers=2, sizer=None):
     got = []
     with execution.open_pool(workers, None, 5.0) as pool:
-        stats = execution.run_trials(trials, fn, pool, lambda t, s, e, w: got.append((t.trial_id, s, e)), sizer)
+        stats = execution.run_trials(trials, fn, pool, lambda t, s, e, w, worker: got.append((t.trial_id, s, e)), sizer)
     return got, stats
 
 
