@@ -273,9 +273,6 @@ class DeckLaw:
     def _yaw(self, g: dict) -> float:
         return self.yaw.setpoint(g)
 
-    def _rate(self, g: dict) -> float:
-        return self.rate.track(g)
-
     def track(self, t: float, veh) -> Steer:
         g = self._g
         if g is None or g["age"] > self.config.deck.coast_s:
@@ -284,7 +281,7 @@ class DeckLaw:
             return wait
         yaw = self._yaw(g)
         pitch, roll = self._pursue(g, veh, self.config.grid.max_tilt_deg, yaw)
-        return Steer(pitch, roll, self._rate(g), yaw)
+        return Steer(pitch, roll, self.rate.track(g), yaw)
 
     def _wait(self, g: dict, veh) -> Steer | None:  # to where the deck will be followable (deck_intercept), or None
         return self.intercept.steer(g, veh, self.drag, self._push(), self._focal, self._size)

@@ -25,18 +25,16 @@ import math
 
 import numpy as np
 
-from tagland.config.pilot import PilotConfig
+from tagland.config.pilot import DEFAULT_FOCAL_PX, PilotConfig
 from tagland.control.laws import Steer
 from tagland.control.planar import bounded_accel, clamp_norm, tilt_deg_of_accel
 from tagland.frames import ned_to_heading
-from tagland.vision.camera import DEFAULT_HFOV_RAD, DEFAULT_WIDTH
 
 _REACHED_M = 2.0
 _K_POS = 0.6  # 1/s: velocity asked per metre to go
 _K_VEL = 1.5  # m/s^2 per m/s of velocity error
 _K_ALT = 0.8  # downward m/s per metre above the search altitude
 _DIRS = ((1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0))  # north, east, south, west
-DEFAULT_FOCAL_PX = (DEFAULT_WIDTH / 2) / math.tan(DEFAULT_HFOV_RAD / 2)  # until a frame tells the focal length
 _GAP_S = 0.5  # a longer gap between two pattern steps was time spent on something else (tracking, a chase)
 
 
@@ -62,10 +60,11 @@ class SearchPattern:
 
     def ceiling_m(self, takeoff_m: float, focal_px: float | None) -> float:
         """The search's base altitude: `takeoff_m`, but no higher than where the board's largest tag is
-        `search_min_tag_px` wide (focal_px: the camera's focal length, px; None: the default camera's), m.
+        `search_min_tag_px` wide (focal_px: the camera's focal length, px; None: `descent.reference_focal_px`, the
+        pilot's focal length for an observation that carries none), m.
         Measured from the ground, not the deck (the deck's height is not known here), so a little low: safe."""
         d = self.cfg.deck
-        f = focal_px if focal_px else DEFAULT_FOCAL_PX
+        f = focal_px if focal_px else self.cfg.descent.reference_focal_px
         top = f * max(t.size_m for t in d.board.tags) / d.search_min_tag_px
         return min(takeoff_m, top) if math.isfinite(takeoff_m) else takeoff_m
 
@@ -77,7 +76,7 @@ class SearchPattern:
     @staticmethod
     def footprint_half_m(altitude_m: float, focal_px: float | None, size: tuple[int, int]) -> float:
         """Half the short side of the camera's footprint on the ground from altitude_m, m."""
-        f = focal_px if focal_px else DEFAULT_FOCAL_PX
+        f = focal_px if focal_px else DEFAULT_FOCAL_PX  # the default camera's
         return altitude_m * 0.5 * min(size) / f  # the altitude x tan of the half field of view
 
     def spacing_m(self, altitude_m: float, focal_px: float | None, size: tuple[int, int]) -> float:

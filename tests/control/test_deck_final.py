@@ -44,8 +44,8 @@ def test_a_calm_deck_is_committed_to_on_the_way_down_and_the_settle_crosses_the_
     law._g = _geometry(final + d.commit_above_m + 0.05)
     assert law.verdicts(1.0, State.TRACK, SimpleNamespace(roll=0.0, pitch=0.0)).final_trigger is None
     # not committed (a gust), the descent slows into the final height yet still crosses it
-    assert law._rate(_geometry(final)) == pytest.approx(d.settle_per_s * d.settle_below_m)
-    assert law._rate(_geometry(final + 3.0)) == pytest.approx(d.fast_rate_m_s)
+    assert law.rate.track(_geometry(final)) == pytest.approx(d.settle_per_s * d.settle_below_m)
+    assert law.rate.track(_geometry(final + 3.0)) == pytest.approx(d.fast_rate_m_s)
 
 
 def test_meeting_a_moving_rover_matches_its_velocity():
